@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test bench chromium clean
+.PHONY: setup demo test bench chromium docs clean
 
 setup: $(STAMP)
 
@@ -29,6 +29,10 @@ chromium:
 	else \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; \
 	fi
+
+# docs/scene_keys.md from the scene's section dataclasses (a test fails when it is stale).
+docs: setup
+	$(PY) -m cable_sim.scene.docs > docs/scene_keys.md
 
 bench: setup
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

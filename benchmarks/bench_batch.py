@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cable_sim.batch import run_batch
+from cable_sim.batch.runner import run_batch
 
 ROOT = Path(__file__).resolve().parents[1]
 

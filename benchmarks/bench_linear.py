@@ -1,7 +1,7 @@
 """Dense (LAPACK) against sparse (SuperLU) factorization of the iteration matrix.
 
 Prints factor and solve times of the swing scene's iteration matrix for growing meshes;
-the crossover sets ``cable_sim.model.DENSE_LIMIT`` (unknowns = coordinates + multipliers).
+the crossover sets ``cable_sim.mechanics.model.DENSE_LIMIT`` (unknowns = coordinates + multipliers).
 """
 
 import time
@@ -12,8 +12,8 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from cable_sim.build import build
-from cable_sim.model import DENSE_LIMIT
+from cable_sim.runs.build import build
+from cable_sim.mechanics.model import DENSE_LIMIT
 from cable_sim.scene import load_scene
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "cantilever_swing.toml"

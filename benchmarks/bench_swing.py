@@ -9,7 +9,7 @@ Bar (issue 2): real-time factor >= 10 with 3 elements and >= 2 with 16, on one c
 import time
 from pathlib import Path
 
-from cable_sim.run import simulate
+from cable_sim.runs.simulate import simulate
 from cable_sim.scene import load_scene
 
 SCENE = Path(__file__).resolve().parents[1] / "scenes" / "cantilever_swing.toml"

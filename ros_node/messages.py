@@ -1,6 +1,6 @@
 """The cable-sim node's ROS messages, built from plain numbers (no rclpy, nothing spins).
 
-Every function here turns :class:`cable_sim.live.LiveSimulation` outputs (numpy arrays,
+Every function here turns :class:`cable_sim.runs.live.LiveSimulation` outputs (numpy arrays,
 the ``report()`` dict, ``health`` counters) into message objects, or a received message
 into plain numbers, so the tests check labels, sizes and colours without a ROS graph.
 

@@ -1,11 +1,11 @@
 """``cable-sim-node``: live cable strain, damage and life from a robot's joint states.
 
-The node wraps :class:`cable_sim.live.LiveSimulation`: every ``sensor_msgs/JointState`` on
+The node wraps :class:`cable_sim.runs.live.LiveSimulation`: every ``sensor_msgs/JointState`` on
 ``joint_states`` advances the cable model to the sample's time; at ``publish_rate`` the
 node publishes strain, stress, damage rate and accumulated damage per point of interest,
 and the cable as markers; about once a second ``/diagnostics`` reports the predicted life
 and the solver's health. A ``trajectory_msgs/JointTrajectory`` on ``joint_trajectory``
-(a planned motion) is simulated offline (``cable_sim.jobs.run_job``) in a worker thread and
+(a planned motion) is simulated offline (``cable_sim.runs.job.run_job``) in a worker thread and
 its predicted life published on ``cable/predicted_life``.
 
 Threads: the executor runs the subscriptions (they only record and queue the samples) and
@@ -26,7 +26,6 @@ from ros_node._env import ensure_ament_prefix
 ensure_ament_prefix()
 
 import collections  # noqa: E402
-import copy  # noqa: E402
 import math  # noqa: E402
 import signal  # noqa: E402
 import sys  # noqa: E402
@@ -61,12 +60,13 @@ from std_msgs.msg import Float64MultiArray  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
-from cable_sim.integrators import SolverError  # noqa: E402
-from cable_sim.jobs import run_job  # noqa: E402
-from cable_sim.live import InputRejected, LiveSimulation  # noqa: E402
-from cable_sim.robot_scene import make_robot  # noqa: E402
-from cable_sim.scene import SceneError, load_scene  # noqa: E402
-from cable_sim.strain import Point, PointRecorder  # noqa: E402
+from cable_sim.io.errors import InputError  # noqa: E402
+from cable_sim.mechanics.strain import Point, PointEvaluator  # noqa: E402
+from cable_sim.runs.build import make_robot  # noqa: E402
+from cable_sim.runs.job import run_job  # noqa: E402
+from cable_sim.runs.live import InputRejected, LiveSimulation  # noqa: E402
+from cable_sim.scene import load_scene, variant  # noqa: E402
+from cable_sim.solvers.errors import SolverError  # noqa: E402
 from ros_node import messages as rm  # noqa: E402
 from ros_node.bag import JOINT_STATE_TYPE, JOINT_TRAJECTORY_TYPE, BagWriter  # noqa: E402
 
@@ -153,7 +153,7 @@ def _descriptor(description, dynamic=False):
 
 
 class CableSimNode(Node):
-    """ROS 2 node around a :class:`cable_sim.live.LiveSimulation`.
+    """ROS 2 node around a :class:`cable_sim.runs.live.LiveSimulation`.
 
     Parameters
     ----------
@@ -168,7 +168,7 @@ class CableSimNode(Node):
 
     Attributes
     ----------
-    live : cable_sim.live.LiveSimulation
+    live : cable_sim.runs.live.LiveSimulation
         The wrapped simulation; only the simulation thread touches it.
     bag : ros_node.bag.BagWriter or None
         The recording, if ``record`` is set.
@@ -243,7 +243,7 @@ class CableSimNode(Node):
                                        max_gap=self.max_gap)
         except ConfigError:
             raise
-        except (SceneError, ValueError) as exc:  # TrajectoryError and RobotError included
+        except (InputError, ValueError) as exc:  # scene, trajectory and robot errors
             raise ConfigError(str(exc)) from None
         except OSError as exc:
             raise ConfigError(f"{scene_path}: {exc}") from None
@@ -251,9 +251,8 @@ class CableSimNode(Node):
         self.method = self.live.methods[0]
         # the look-ahead runs the planned trajectory for trajectory.repeat repeats (the
         # scene's duration would cut it) and skips the companion run of the error estimate
-        self._job_scene = copy.deepcopy(self.scene)
-        self._job_scene["scene"]["duration"] = 0.0
-        self._job_scene["solver"]["error_estimate"] = "none"
+        self._job_scene = variant(self.scene, {"scene.duration": 0.0,
+                                               "solver.error_estimate": "none"})
         if record:
             try:
                 self.bag = BagWriter(record)
@@ -313,7 +312,7 @@ class CableSimNode(Node):
             th = threading.Thread(target=target, name=f"cable_sim {name}", daemon=True)
             th.start()
             self._threads.append(th)
-        log.info(f"scene {self.scene['_path']}: points {', '.join(self.point_names)}; "
+        log.info(f"scene {self.scene.path}: points {', '.join(self.point_names)}; "
                  f"method {self.method}; publishing at {self.publish_rate:g} Hz"
                  + (f"; recording to {self.bag.path}" if self.bag is not None else ""))
 
@@ -506,7 +505,7 @@ class CableSimNode(Node):
         q = live.state.q[: cab.n]
         shape = live.cable_shape()
         if self._shape_rec is None or self._shape_rec.cable is not cab:
-            self._shape_rec = PointRecorder(cab, _centreline_points(cab, len(shape)))
+            self._shape_rec = PointEvaluator(cab, _centreline_points(cab, len(shape)))
         shape_strain = self._shape_rec.evaluate(live.state.q)[2]["axial_strain"]
         el = cab.element
         pts = live.points
@@ -542,7 +541,7 @@ class CableSimNode(Node):
             "damage": rm.point_array(rep["damage"][m], names),
             "markers": rm.cable_markers(rm.time_msg(snap.t), snap.shape, snap.shape_strain,
                                         snap.poi_xyz, snap.strain, scale,
-                                        self.scene["cable"]["width"]),
+                                        self.scene.cable.width),
         }
 
     def publish_outputs(self):

@@ -1,6 +1,6 @@
 """``cable-sim-bag-from-csv``: a joint trajectory CSV as a bag that ``cable-sim-play`` plays.
 
-The CSV is the one ``cable-sim`` reads (``cable_sim.trajectory.read_csv``): a header
+The CSV is the one ``cable-sim`` reads (``cable_sim.io.tables.read_trajectory_csv``): a header
 ``t,<joint names...>`` then one row per sample, time in s, positions in rad (m for
 prismatic joints).
 
@@ -19,7 +19,8 @@ ensure_ament_prefix()
 import argparse  # noqa: E402
 import sys  # noqa: E402
 
-from cable_sim.trajectory import TrajectoryError, read_csv  # noqa: E402
+from cable_sim.io.errors import InputError  # noqa: E402
+from cable_sim.io.tables import read_trajectory_csv  # noqa: E402
 from ros_node.bag import write_trajectory_bag  # noqa: E402
 
 PROG = "cable-sim-bag-from-csv"
@@ -49,12 +50,12 @@ def main(argv=None):
     """Run ``cable-sim-bag-from-csv``; returns 0, or 2 on bad input (one line on stderr)."""
     args = build_parser().parse_args(argv)
     try:
-        t, names, positions = read_csv(args.csv)
+        t, names, positions = read_trajectory_csv(args.csv)
         if args.kind == "joint_states":
             t0 = args.t0 if args.t0 is not None else (t[0] if t[0] > 0 else 1.0)
             t = t - t[0] + t0
         write_trajectory_bag(args.out, t, names, positions, kind=args.kind, topic=args.topic)
-    except (TrajectoryError, ValueError, OSError) as exc:
+    except (InputError, ValueError, OSError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
     print(f"{args.out}: {len(t)} samples of {', '.join(names)} "

@@ -8,38 +8,32 @@ Typical use, life in repeats of a motion sequence at one point::
     curve = BasquinCurve(m=5.0, Sc=100e6, Nc=1e6)          # assumed values
     result = analyse_history(stress, curve, material={"Su": 216e6})
     result["life"]  # {"goodman": ..., "gerber": ..., "none": ...}
+
+Names are imported on first use, so reading the method table (``fatigue.methods``, which the
+scene loader checks against) does not load the compiled counters.
 """
 
-from .damage import analyse_history, cycle_damage, damage_rate, life_in_repeats, miner_damage
-from .materials import ANNEALED_OFHC_COPPER, FatigueMaterial
-from .mean_stress import METHODS as MEAN_STRESS_METHODS
-from .mean_stress import equivalent_amplitude
-from .rainflow import (
-    HAVE_NUMBA,
-    StreamingRainflow,
-    aggregate_cycles,
-    count_cycles,
-    count_cycles_closed,
-    find_reversals,
-)
-from .sn import BasquinCurve, StrainLifeCurve
+import importlib
 
-__all__ = [
-    "HAVE_NUMBA",
-    "find_reversals",
-    "count_cycles",
-    "count_cycles_closed",
-    "aggregate_cycles",
-    "StreamingRainflow",
-    "BasquinCurve",
-    "StrainLifeCurve",
-    "MEAN_STRESS_METHODS",
-    "equivalent_amplitude",
-    "cycle_damage",
-    "miner_damage",
-    "life_in_repeats",
-    "damage_rate",
-    "analyse_history",
-    "FatigueMaterial",
-    "ANNEALED_OFHC_COPPER",
-]
+_WHERE = {
+    "analyse_history": "damage", "cycle_damage": "damage", "damage_rate": "damage",
+    "life_in_repeats": "damage", "miner_damage": "damage",
+    "ANNEALED_OFHC_COPPER": "materials", "FatigueMaterial": "materials",
+    "equivalent_amplitude": "mean_stress",
+    "MEAN_STRESS_METHODS": "methods",
+    "HAVE_NUMBA": "rainflow", "aggregate_cycles": "rainflow", "count_cycles": "rainflow",
+    "count_cycles_closed": "rainflow", "find_reversals": "rainflow",
+    "StreamingRainflow": "streaming",
+    "DamageAccumulator": "accumulator",
+    "BasquinCurve": "sn", "StrainLifeCurve": "sn",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

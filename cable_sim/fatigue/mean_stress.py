@@ -33,13 +33,12 @@ Stresses in Pa.
 
 import numpy as np
 
+from .methods import MEAN_STRESS_METHODS
+
 __all__ = ["METHODS", "equivalent_amplitude"]
 
-METHODS = ("none", "goodman", "gerber", "soderberg", "morrow", "swt", "walker")
-
-_NEEDS = {
-    "goodman": "Su", "gerber": "Su", "soderberg": "Sy", "morrow": "sigma_f", "walker": "gamma"
-}
+#: The method names, in the order the documentation lists them.
+METHODS = tuple(MEAN_STRESS_METHODS)
 
 
 def _divide_or_inf(num, den):
@@ -86,8 +85,7 @@ def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, si
     if method not in METHODS:
         raise ValueError(f"unknown mean-stress method {method!r}; choose from {METHODS}")
     params = {"Su": Su, "Sy": Sy, "sigma_f": sigma_f, "gamma": gamma}
-    need = _NEEDS.get(method)
-    if need is not None:
+    for need in MEAN_STRESS_METHODS[method]:
         value = params[need]
         if value is None or not value > 0:
             raise ValueError(f"mean-stress method {method!r} needs {need} > 0, got {value!r}")

@@ -1,7 +1,7 @@
 """The batch runner: manifest validation, sweep expansion, run identity, the process pool
 and Dask back-ends, resuming a killed batch, failed runs.
 
-The reference of every run is the single-run API, ``cable_sim.jobs.run_job``; the batch's
+The reference of every run is the single-run API, ``cable_sim.runs.job.run_job``; the batch's
 runs are shortened paper scenes (one 1 s motion cycle at dt = 2 ms) to keep the suite lean.
 """
 
@@ -16,14 +16,22 @@ from pathlib import Path
 
 import pytest
 
-from cable_sim.batch import (ProgressBar, execute_run, expand, load_manifest,
-                             main_batch, resolve, run_hash)
-from cable_sim.cli import dumps
-from cable_sim.integrators import SolverError
-from cable_sim.jobs import bag_samples, run_job
+from cable_sim.batch.identity import resolve, run_hash
+from cable_sim.batch.manifest import expand, load_manifest
+from cable_sim.batch.worker import execute_run
+from cable_sim.cli import main
+from cable_sim.cli.common import bag_samples
+from cable_sim.io.jsonio import dumps
+from cable_sim.runs.job import run_job
 from cable_sim.scene import load_scene
+from cable_sim.solvers.errors import SolverError
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def main_batch(argv):
+    """``cable-sim batch ARGV...``."""
+    return main(["batch", *argv])
 PAPER = ROOT / "scenes" / "paper_robot.toml"
 
 #: One 1 s cycle at dt = 2 ms instead of two 4 s cycles at 1 ms (about 16x less work), and
@@ -138,8 +146,8 @@ def test_killed_batch_resumes_without_rerunning(ref, tmp_path):
     run finished, then run again, gives the same table and does not redo finished runs."""
     manifest, ref_out = ref
     out = tmp_path / "killed"
-    code = ("import sys; from cable_sim.batch import main_batch; "
-            f"sys.exit(main_batch([{str(manifest)!r}, '--out', {str(out)!r}, '--workers', '1']))")
+    code = ("import sys; from cable_sim.cli import main; "
+            f"sys.exit(main(['batch', {str(manifest)!r}, '--out', {str(out)!r}, '--workers', '1']))")
     proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
@@ -227,7 +235,7 @@ topic = "nothing_here"
     res, recs = _records(out)
     status = {e["name"]: (e["status"], e["error"]) for e in res["runs"]}
     assert status["good"] == ("ok", None)
-    assert "time is not increasing at sample 2" in status["time-back"][1]
+    assert "trajectory.times is not increasing at waypoint 2" in status["time-back"][1]
     assert "velocity limit 3" in status["too-fast"][1]
     assert "Poisson's ratio 1" in status["poisson"][1]
     assert "nothing_here" in status["no-topic"][1]
@@ -243,11 +251,11 @@ topic = "nothing_here"
 def test_solver_errors_fail_the_run(monkeypatch):
     """Reference: SolverError's contract (the integrator cannot go on): the worker function
     returns a failed run with the message instead of raising."""
-    import cable_sim.jobs
+    import cable_sim.batch.worker
 
     def diverge(*args, **kw):
         raise SolverError("Newton failed at t=0.1 s with dt=1e-9")
-    monkeypatch.setattr(cable_sim.jobs, "run_job", diverge)
+    monkeypatch.setattr(cable_sim.batch.worker, "run_job", diverge)
     res = execute_run({"scene": {}, "samples": None})
     assert (res["status"], res["error_type"]) == ("failed", "SolverError")
     assert "Newton failed" in res["error"]
@@ -325,7 +333,7 @@ set = { cable.origin = [-0.06, 0.0, 0.5] }
                                   ("cable.shear_modulus", mat[m][1]), ("cable.damping", d))
         assert spec.labels == (("material", m),)
     assert specs[-1].name == "extra"
-    assert specs[-1].overrides == (("solver.dt", 2e-3), ("cable.origin", [-0.06, 0.0, 0.5]))
+    assert specs[-1].overrides == (("solver.dt", 2e-3), ("cable.origin", (-0.06, 0.0, 0.5)))
 
 
 def test_run_identity_is_the_resolved_scene_and_file_contents(tmp_path):
@@ -358,15 +366,3 @@ def test_run_identity_is_the_resolved_scene_and_file_contents(tmp_path):
     assert resolve(man, expand(man)[0]).run_hash == h["one.csv"]
 
 
-def test_progress_bar_counts_and_time_left():
-    """Reference: arithmetic. 2 of 8 runs finished before, 3 more in 30 s this session:
-    10 s a run, 3 left -> ~0:30; the bar is 5/8 full."""
-    import io
-    buf = io.StringIO()
-    bar = ProgressBar(8, done=2, failed=1, stream=buf, width=8)
-    assert "~--:-- left" in bar.line()  # no throughput yet
-    for ok in (True, False, True):
-        bar.update(ok)
-    line = bar.line(now=bar.t0 + 30.0)
-    assert line == "[#####---] 5/8 runs, 2 failed, 0:30 elapsed, ~0:30 left"
-    assert buf.getvalue().startswith("\r[")

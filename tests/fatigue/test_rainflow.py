@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import rainflow
 
+from cable_sim.fatigue import _rainflow_kernels as rk
 from cable_sim.fatigue import rainflow as rf
 from cable_sim.fatigue import (
     StreamingRainflow,
@@ -199,7 +200,7 @@ def test_streaming_buffers_grow():
     """Tiny initial buffers grow without changing results; reference: count_cycles."""
     x = _series("noise", 5_000, 3)
     counter = StreamingRainflow()
-    counter._state = rf._CounterState(1, 0.0, False, out_capacity=1, stack_capacity=2)
+    counter._state = rk._CounterState(1, 0.0, False, out_capacity=1, stack_capacity=2)
     counter.push(x)
     np.testing.assert_array_equal(counter.cycles(), count_cycles(x))
 
@@ -355,9 +356,9 @@ def test_python_kernel_equals_compiled_kernel():
     """
     x = _series("walk", 600, 4).reshape(-1, 2)
     results = []
-    for push, finish in ((rf._push_kernel, rf._finish_kernel),
-                         (rf._push_kernel.py_func, rf._finish_kernel.py_func)):
-        state = rf._CounterState(2, 0.4, False)
+    for push, finish in ((rk._push_kernel, rk._finish_kernel),
+                         (rk._push_kernel.py_func, rk._finish_kernel.py_func)):
+        state = rk._CounterState(2, 0.4, False)
         status, _, _, n = push(x, 0.4, False, state.fstate, state.istate, state.stacks,
                                state.out, state.out_ch, 0, 0, 0)
         assert status == 0
@@ -379,10 +380,11 @@ def test_fallback_without_numba():
         "import sys; sys.modules['numba'] = None\n"
         "import numpy as np\n"
         "from cable_sim.fatigue import rainflow as rf\n"
+        "from cable_sim.fatigue.streaming import StreamingRainflow\n"
         "assert not rf.HAVE_NUMBA\n"
         "x = [-2, 1, -3, 5, -1, 3, -4, 4, -2]\n"
         "print(rf.count_cycles(x)[:, 0].tolist())\n"
-        "s = rf.StreamingRainflow(hysteresis=0.5)\n"
+        "s = StreamingRainflow(hysteresis=0.5)\n"
         "y = np.cumsum(np.random.default_rng(0).standard_normal(300))\n"
         "s.push(y[:100]); s.push(y[100:])\n"
         "assert np.array_equal(s.cycles(), rf.count_cycles(y, 0.5))\n"

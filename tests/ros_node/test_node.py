@@ -3,7 +3,7 @@
 References, per test: the message definitions of std_msgs/MultiArrayLayout,
 visualization_msgs/Marker and diagnostic_msgs/DiagnosticStatus (field meanings and
 constants); the colour map as documented in ``strain_colors``; LiveSimulation's rejection
-reasons and counters (cable_sim.live) for the bad-input cases; ``run_job`` on the same
+reasons and counters (cable_sim.runs.live) for the bad-input cases; ``run_job`` on the same
 samples for the look-ahead; the CSV written for the bag tool; the DESIGN rule that
 ``cable_sim`` never imports rclpy.
 """
@@ -34,7 +34,7 @@ T0 = 1.0
 
 def test_cable_sim_imports_without_rclpy(subprocess_env):
     """Reference: DESIGN.md (cable_sim never imports rclpy)."""
-    code = ("import cable_sim, cable_sim.live, cable_sim.jobs, sys; "
+    code = ("import cable_sim, cable_sim.runs.live, cable_sim.runs.job, cable_sim.cli, sys; "
             "assert 'rclpy' not in sys.modules, 'rclpy imported'")
     proc = subprocess.run([sys.executable, "-c", code], env=subprocess_env, cwd=REPO_ROOT,
                           capture_output=True, text=True, timeout=60)
@@ -292,7 +292,7 @@ def _raise_once(node, attr_owner, name, exc):
 
 
 def _bad_solver(node, i):
-    from cable_sim.integrators import SolverError
+    from cable_sim.solvers.errors import SolverError
 
     _raise_once(node, node.live.sim.stepper, "step",
                 SolverError("Newton did not converge (injected)"))
@@ -434,10 +434,10 @@ def _trajectory_msg(names, t, positions):
 
 
 def test_lookahead_life_equals_run_job_and_bad_trajectories_are_reported(make_node):
-    """Reference: cable_sim.jobs.run_job on the same samples (life in repeats, first method)."""
+    """Reference: cable_sim.runs.job.run_job on the same samples (life in repeats, first method)."""
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    from cable_sim.jobs import run_job
+    from cable_sim.runs.job import run_job
     from cable_sim.scene import load_scene
     from ros_node.messages import LOOKAHEAD_STATUS, point_names
 
@@ -501,4 +501,4 @@ def test_bag_from_csv_tool(tmp_path, capsys):
     _, _, _, msg = next(read_messages(tmp_path / "bag"))
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1, 0)
     assert main([str(tmp_path / "nope.csv"), str(tmp_path / "bag2")]) == 2
-    assert "no such trajectory file" in capsys.readouterr().err
+    assert "no such trajectory CSV file" in capsys.readouterr().err

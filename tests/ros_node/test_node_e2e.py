@@ -2,7 +2,7 @@
 
 References
 ----------
-* The offline job on the same samples: ``cable_sim.jobs.run_job(scene, trajectory_samples=
+* The offline job on the same samples: ``cable_sim.runs.job.run_job(scene, trajectory_samples=
   the 100 Hz samples)``. With ``trajectory.repeat = 1`` it counts the whole history open
   (residue as half cycles), like the live counter, so its ``damage_per_repeat`` is the
   damage the node must have accumulated at the end, and its strain history the node's
@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from cable_sim.scene import load_scene
-from cable_sim.trajectory import Trajectory
+from cable_sim.mechanics.trajectory import Trajectory
 from ros_node.bag import write_trajectory_bag
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -44,13 +44,13 @@ STRAIN_ATOL_REL = 3e-4  # of the largest |strain|
 def _samples():
     """The scene's quintic trajectory sampled at 100 Hz: t (from 0), names, positions, vel."""
     scene = load_scene(SCENE, OVERRIDES)
-    tr = scene["trajectory"]
-    traj = Trajectory(tr["joints"], np.array(tr["times"]), np.array(tr["positions"]),
-                      interpolation=tr["interpolation"], repeat=1)
+    tr = scene.trajectory
+    traj = Trajectory(tr.joints, np.array(tr.times), np.array(tr.positions),
+                      interpolation=tr.interpolation, repeat=1)
     n = int(round(traj.duration * RATE_HZ))
     t = np.arange(n + 1) / RATE_HZ
     qv = [traj(ti) for ti in t]
-    return scene, t, list(tr["joints"]), np.array([q for q, _, _ in qv]), \
+    return scene, t, list(tr.joints), np.array([q for q, _, _ in qv]), \
         np.array([v for _, v, _ in qv])
 
 
@@ -82,7 +82,7 @@ def test_live_damage_and_strain_match_the_offline_job_and_the_bag_holds_everythi
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
 
-    from cable_sim.jobs import run_job
+    from cable_sim.runs.job import run_job
     from ros_node.bag import serialize_cdr
     from ros_node.messages import point_names
 
@@ -124,7 +124,7 @@ def test_live_damage_and_strain_match_the_offline_job_and_the_bag_holds_everythi
                   trajectory_samples=(t, names, positions, velocities))
     final = got["/cable/damage"][-1]
     labels = point_names(final)
-    method = scene["fatigue"]["methods"][0]
+    method = scene.fatigue.methods[0]
     expected = np.array([ref.summary["damage_per_repeat"][p][method] for p in labels])
     np.testing.assert_allclose(final.data, expected, rtol=DAMAGE_RTOL)
     assert labels == [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]

@@ -1,0 +1,85 @@
+"""The ``cable-sim`` command line: run, life, fatigue, study, calibrate, batch, view.
+
+The one place that wires in ``ros_node`` (bag reading) and ``viz`` (Rerun).  Exit status:
+0 done; 1 a batch run failed; 2 bad input (a file, key, value or sample: one line naming
+it); 3 the solver cannot go on (time, step and cause); 4 a fit did not converge.
+"""
+
+import argparse
+import sys
+
+import cable_sim
+from cable_sim.cli.batch import add_batch_args
+from cable_sim.cli.calibrate import add_calibrate_args
+from cable_sim.cli.common import add_scene_args
+from cable_sim.cli.fatigue import add_fatigue_args
+from cable_sim.cli.study import add_study_args
+from cable_sim.cli.view import add_view_args
+from cable_sim.io.errors import InputError
+from cable_sim.solvers.errors import SolverError
+
+
+def _command(module, name):
+    def run(args):
+        import importlib
+        return getattr(importlib.import_module(f"cable_sim.cli.{module}"), name)(args)
+    return run
+
+
+#: command -> (help, argument adder, module, function)
+COMMANDS = {
+    "run": ("run a scene: installed state, dynamics, tip position, solver figures, joint "
+            "reactions, error estimate", add_scene_args, "run", "cmd_run"),
+    "life": ("run a scene and predict fatigue life per point of interest (Table 3)",
+             None, "run", "cmd_life"),
+    "fatigue": ("rainflow, S-N damage and life of a measured history", add_fatigue_args,
+                "fatigue", "cmd_fatigue"),
+    "study": ("work-precision study: error against run time over ladders of elements, time "
+              "step and element variants", add_study_args, "study", "cmd_study"),
+    "calibrate": ("fit cable parameters to a measured clamped-cable test by nonlinear least "
+                  "squares", add_calibrate_args, "calibrate", "cmd_calibrate"),
+    "batch": ("run a manifest of scene variants (sweeps, trajectories) in parallel; "
+              "resumable", add_batch_args, "batch", "cmd_batch"),
+    "view": ("convert a run folder or a bag into a Rerun recording", add_view_args, "view",
+             "cmd_view"),
+}
+
+
+def _life_args(p):
+    add_scene_args(p)
+    p.add_argument("--rerun", metavar="RRD", help="also write a Rerun recording")
+
+
+def parser():
+    """The argument parser of ``cable-sim``."""
+    ap = argparse.ArgumentParser(prog="cable-sim", description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"cable-sim {cable_sim.__version__}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                            title="commands")
+    for name, (help_, add, module, fn) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_, description=help_,
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        (add or _life_args)(p)
+        p.set_defaults(func=_command(module, fn), parser=p)
+    return ap
+
+
+def main(argv=None):
+    """Entry point: parse, run, and turn known errors into one line and an exit status."""
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except InputError as exc:
+        print(f"cable-sim: error: {exc}", file=sys.stderr)
+        return 2
+    except SolverError as exc:
+        print(f"cable-sim: solver failed: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("cable-sim: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""``cable-sim study``: error against run time over ladders of discretisations."""
+
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+from cable_sim.io.jsonio import dumps
+from cable_sim.scene import SceneError, load_scene
+
+
+def add_study_args(p):
+    """The arguments of ``cable-sim study``."""
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key (repeatable)")
+    p.add_argument("--quantity", choices=("life", "peak_strain", "tip"), default="life",
+                   help="quantity whose error is measured (default %(default)s)")
+    p.add_argument("--levels", type=int, default=3,
+                   help="rungs per ladder, refinements by 2 (default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=0.05,
+                   help="relative error to reach; the cheapest rung within it is reported "
+                   "(default %(default)s)")
+    p.add_argument("--out", help="write study.csv and study.png here")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def cmd_study(args):
+    """``cable-sim study``."""
+    from cable_sim.runs import study
+    scene = load_scene(args.scene, args.overrides)
+    if args.levels < 2:
+        raise SceneError("--levels must be at least 2")
+    say = None if args.json else (lambda m: print(f"  running {m}", file=sys.stderr, flush=True))
+    rungs, refs = study.run_study(scene, args.quantity, args.levels, progress=say)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        study.write_csv(out / "study.csv", rungs)
+        study.plot(out / "study.png", rungs, args.quantity, args.tolerance)
+    best = study.cheapest(rungs, args.tolerance)
+    if args.json:
+        print(dumps({"quantity": args.quantity, "rungs": [asdict(r) for r in rungs],
+                     "references": refs, "tolerance": args.tolerance,
+                     "cheapest": None if best is None else asdict(best)}))
+    else:
+        print(study.format_study(rungs, refs, args.quantity, args.tolerance))
+    return 0

@@ -1,0 +1,35 @@
+"""The force and torque a constraint applies to one of its anchors, from its multipliers."""
+
+import numpy as np
+
+from cable_sim.mechanics.frames import cross
+
+
+def _direction_offsets(anchor):
+    if anchor.kind == "node":
+        return [off for name, off in anchor.vectors.items() if name != "r"]
+    return [anchor.offset + 3 * k for k in range(1, 4)]
+
+
+def reaction(con, q, t, lam_rows, anchor, point):
+    """Force and torque (about ``point``) that a constraint applies to one anchor, world frame.
+
+    From the generalized constraint forces ``-phi_q^T lam`` on the anchor's coordinates:
+    the force is the part on its position coordinates, the torque ``sum_k a_k x F_k`` over
+    its direction vectors (body axes, or a node's gradients) plus the force's moment.
+    """
+    J = con.jac(q, t)
+    Fgen = -(J.T @ lam_rows)
+    pos = {int(c): i for i, c in enumerate(con.cols)}
+    base = anchor.offset
+
+    def part(off):
+        return Fgen[[pos[off + a] for a in range(3)]]
+    F = part(base) if base in pos else np.zeros(3)
+    tau = np.zeros(3)
+    for off in _direction_offsets(anchor):
+        if off in pos:   # a constraint may act on some direction vectors only
+            tau += cross(q[off: off + 3], part(off))
+    if base in pos:
+        tau += cross(q[base: base + 3] - point, F)
+    return F, tau

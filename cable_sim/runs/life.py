@@ -1,0 +1,98 @@
+"""From a scene's point histories to fatigue life in repeats of the motion cycle.
+
+The scene's ``[fatigue]`` section gives the counted quantity, the life curve and the
+material strengths for the mean-stress corrections; ``[[points]]`` adds points of interest
+to the default set (``cable_sim.mechanics.strain``).  The counted history of every point is
+scaled by ``fatigue.stress_factor`` (the map from the homogenised cable's stress to the
+stress in the part the curve describes, e.g. a conductor wire), then counted:
+
+* over the last repeat of the motion cycle, closed on itself (a repeating history's residue
+  closes), when the trajectory repeats (``repeat > 1``) or ``fatigue.closed = true``;
+* over the whole run, open (residue as half cycles), otherwise.
+
+Damage per repeat (Palmgren-Miner) gives the life in repeats ``1 / D`` and the damage rate
+``D / cycle_time`` per second of operation.
+"""
+
+import numpy as np
+
+from cable_sim.fatigue.assessment import cumulative_damage, life_table
+from cable_sim.fatigue.methods import material_parameters
+from cable_sim.fatigue.sn import BasquinCurve, StrainLifeCurve
+from cable_sim.mechanics.strain import Point, default_points
+from cable_sim.scene import SceneError
+
+
+def scene_points(scene):
+    """The points of interest of a scene (defaults, then the scene's own)."""
+    c = scene.cable
+    pts = default_points(c.elements, c.height) if scene.fatigue.default_points else []
+    pts += [Point(p.name, p.element - 1, p.xi, p.y, p.z) for p in scene.points]
+    if len({p.name for p in pts}) != len(pts):
+        raise SceneError(f"{scene.path}: a [[points]] name repeats a default point's name")
+    return pts
+
+
+def make_curve(fat):
+    """The life curve of a ``[fatigue]`` spec (validated at load)."""
+    if fat.curve == "basquin":
+        kw = {}
+        if fat.Sd > 0:
+            kw["Sd"] = fat.Sd
+            if fat.m2 > 0:
+                kw["m2"] = fat.m2
+        return BasquinCurve(fat.m, fat.Sc, fat.Nc, on=fat.on, **kw)
+    return StrainLifeCurve(fat.E, fat.sigma_f, fat.b, fat.eps_f, fat.c)
+
+
+def material(fat):
+    """The strengths the spec's mean-stress methods need."""
+    return material_parameters(fat, fat.methods)
+
+
+def life_of(scene, sim, recorder):
+    """The life table of a run from its point recorder (every step of the run)."""
+    traj = sim.trajectory
+    repeating = traj is not None and traj.repeat > 1
+    fat = scene.fatigue
+    try:
+        res = life_table(np.array(recorder.t), recorder.series(fat.quantity),
+                         [p.name for p in recorder.points], make_curve(fat), fat.methods,
+                         material(fat), stress_factor=fat.stress_factor,
+                         hysteresis=fat.hysteresis,
+                         cycle_time=traj.cycle_time if repeating else None,
+                         # the last repeat of the motion, wherever the run ends
+                         window_end=traj.duration if repeating else None, closed=fat.closed)
+    except ValueError as exc:
+        raise SceneError(f"{scene.path}: {exc}; simulate at least the trajectory's duration "
+                         "(scene.duration = 0 does)") from None
+    series = recorder.series(fat.quantity)
+    res["points"] = [{"name": p.name, "element": p.element + 1, "xi": p.xi, "y": p.y,
+                      "z": p.z, "max": float(series[:, j].max()),
+                      "min": float(series[:, j].min())}
+                     for j, p in enumerate(recorder.points)]
+    return res
+
+
+def damage_columns(scene, recorder):
+    """``damage:<point>`` history columns: Miner damage since the start (first method)."""
+    fat = scene.fatigue
+    dmg = cumulative_damage(recorder.series(fat.quantity), make_curve(fat), fat.methods[0],
+                            material(fat), stress_factor=fat.stress_factor,
+                            hysteresis=fat.hysteresis)
+    return {f"damage:{p.name}": dmg[:, j] for j, p in enumerate(recorder.points)}
+
+
+def format_table(result, quantity):
+    """The paper's Table 3 layout: life in repeats, points as rows, methods as columns."""
+    methods = result["methods"]
+    crit = result["critical_point"]
+    lines = [f"Life in repeats of the motion cycle (counted: {quantity})",
+             f"{'point':<18}" + "".join(f"{m:>14}" for m in methods)]
+    for p in result["points"]:
+        nm = p["name"]
+        row = f"{nm + (' *' if nm == crit else ''):<18}"
+        row += "".join(f"{result['life_repeats'][nm][m]:>14.3e}" for m in methods)
+        lines.append(row)
+    lines.append(f"* shortest life: {crit}")
+    return "\n".join(lines)

@@ -1,0 +1,131 @@
+"""Observers of a run: the tip history, quantities at points of interest, joint reactions.
+
+Each is a callable ``observer(sim, state)`` (see ``simulate``).  Reactions follow this sign
+convention: the force and torque a joint applies to its child (the cable node for clamps
+and brackets, the child link for robot joints), world frame, torques about the child's
+attachment point.  A driving constraint's reaction about its axis is the torque the
+robot's motor must supply.
+"""
+
+import numpy as np
+
+from cable_sim.mechanics.constraints.dot import Anchor
+from cable_sim.mechanics.constraints.reactions import reaction
+from cable_sim.mechanics.frames import cross
+from cable_sim.mechanics.strain import QUANTITIES, PointEvaluator
+
+
+class History:
+    """The time and the tip position (world, m) at every output step."""
+
+    def __init__(self):
+        self.t, self.tip = [], []
+
+    def __call__(self, sim, state):
+        self.t.append(state.t)
+        self.tip.append(sim.tip(state.q))
+
+    def columns(self):
+        """Column name -> 1-D array, in CSV order."""
+        tip = np.array(self.tip).reshape(-1, 3)
+        return {"t": np.array(self.t), "tip_x": tip[:, 0], "tip_y": tip[:, 1],
+                "tip_z": tip[:, 2]}
+
+
+class PointRecorder:
+    """Every counted quantity at the points of interest.
+
+    Parameters
+    ----------
+    cable : cable_sim.mechanics.cable.Cable
+    points : list of cable_sim.mechanics.strain.Point
+    every_step : bool
+        Record at every step (the fatigue count), not only at output steps.
+    """
+
+    def __init__(self, cable, points, every_step=False):
+        self.cable, self.points = cable, list(points)
+        self.every_step = every_step
+        self.evaluator = PointEvaluator(cable, self.points)
+        self.t, self.values = [], {k: [] for k in QUANTITIES}
+
+    def evaluate(self, q):
+        """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q."""
+        return self.evaluator.evaluate(q)
+
+    def __call__(self, sim, state):
+        _, _, qty = self.evaluator.evaluate(state.q)
+        self.t.append(state.t)
+        for k, v in qty.items():
+            self.values[k].append(v)
+
+    def series(self, quantity):
+        """History of one quantity, shape (n_steps, P)."""
+        return np.array(self.values[quantity]).reshape(len(self.t), len(self.points))
+
+    def columns(self, quantities=None):
+        """history.csv columns ``<quantity>:<point>``."""
+        out = {}
+        for k in quantities or QUANTITIES:
+            s = self.series(k)
+            for j, p in enumerate(self.points):
+                out[f"{k}:{p.name}"] = s[:, j]
+        return out
+
+
+class ReactionRecorder:
+    """Peak reaction force and torque of every joint over the run (its ``role`` says what
+    the reaction is: a cable end's holder, a robot joint with or without a drive)."""
+
+    def __init__(self, sim):
+        md = sim.model
+        self.rows = {}
+        r = 0
+        for c in md.constraints:
+            self.rows[id(c)] = slice(r, r + c.m)
+            r += c.m
+        self.parts = sim.robot
+        self.peaks = {}
+
+    def _peak(self, name, F, tau, drive=None):
+        p = self.peaks.setdefault(name, {"peak_force_N": 0.0, "peak_torque_Nm": 0.0})
+        p["peak_force_N"] = max(p["peak_force_N"], float(np.linalg.norm(F)))
+        p["peak_torque_Nm"] = max(p["peak_torque_Nm"], float(np.linalg.norm(tau)))
+        if drive is not None:
+            p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0), abs(float(drive)))
+
+    def __call__(self, sim, state):
+        md = sim.model
+        q, t, lam = state.q, state.t, state.lam
+        link_loads = {}
+        for c in md.constraints:
+            role = c.role
+            lr = lam[self.rows[id(c)]]
+            if role.kind in ("clamp", "bracket"):
+                node = role.node
+                F, tau = reaction(c, q, t, lr, Anchor.of_node(sim.cable, node),
+                                  q[node: node + 3])
+                self._peak(c.name, F, tau)
+                if role.link and role.link != "ground":
+                    # the link feels the opposite of the node's load, at the node; loads of
+                    # several attachments are summed about the first one's point
+                    here = q[node: node + 3]
+                    fe, pe, te = link_loads.get(role.link, (np.zeros(3), here.copy(),
+                                                            np.zeros(3)))
+                    link_loads[role.link] = (fe - F, pe, te - tau + cross(here - pe, -F))
+            elif role.kind == "joint":
+                child = role.child
+                F, tau = reaction(c, q, t, lr, child, child.position(q, t))
+                self._peak(c.name, F, tau, -lr[-1] if role.drive else None)
+        pr = self.parts
+        if pr is not None:
+            if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
+                out = pr.robot.joint_torques(pr.kin(t), pr.gravity, link_loads)
+                for jn, (F, M, drive) in out.items():
+                    link = pr.robot.joints.get(jn)
+                    if link is not None and pr.prescribed.get(link, False):
+                        self._peak(jn, F, M, drive)
+
+    def summary(self):
+        """Joint name -> peak force (N) and torque (N m) (and drive torque where driven)."""
+        return self.peaks

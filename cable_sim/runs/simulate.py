@@ -1,0 +1,115 @@
+"""Running a scene once: the installed state, then the stepper in a loop with observers.
+
+Observers are callables ``observer(sim, state)``: called at t = 0 and every
+``solver.output_every`` steps (and at the end), or at every step when they say
+``every_step = True`` (what fatigue counts must not be thinned by the output stride).
+"""
+
+import time
+
+import numpy as np
+
+from cable_sim.io.progress import Progress
+from cable_sim.mechanics.constraints.clamp import NodeClamp
+from cable_sim.mechanics.constraints.dot import Role
+from cable_sim.mechanics.frames import FixedFrame
+from cable_sim.mechanics.model import Model
+from cable_sim.runs.build import build
+from cable_sim.scene import SceneError
+from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.generalized_alpha import State
+from cable_sim.solvers.statics import solve_static
+
+
+def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup=None,
+             label=""):
+    """Solve a scene once; returns (summary dict without error estimate, simulation, state).
+
+    The installed state is the static equilibrium at t = 0; a dynamic scene then steps the
+    same incremental stepper to its duration.  ``setup(sim)`` may return more observers
+    (those that need the built model).  ``progress`` reports on stderr under ``label``.
+    """
+    t_start = time.perf_counter()
+    sim = build(scene, trajectory_samples)
+    observers = list(observers) + (list(setup(sim)) if setup else [])
+    every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
+    at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
+    md = sim.model
+    st = installed_state(scene, sim)
+    newton = st.newton_iterations
+    if scene.load.release:
+        # the installed state carried the tip force; the motion starts without it
+        md.loads[sim.tip_index: sim.tip_index + 3] -= scene.load.tip_force
+    steps, t_end = 0, 0.0
+    max_phi = float(np.max(np.abs(md.phi(st.q, 0.0)), initial=0.0))
+    if not scene.dynamic:
+        state = State(0.0, st.q, np.zeros(md.n), np.zeros(md.n), np.zeros(md.n), st.lam)
+        for ob in observers:
+            ob(sim, state)
+    else:
+        state = sim.stepper.initial_state(st.q, sim.v0, 0.0)
+        for ob in observers:
+            ob(sim, state)
+        dt = scene.solver.dt
+        duration = run_duration(scene, sim)
+        n_steps = int(round(duration / dt))
+        if n_steps < 1:
+            raise SceneError(f"{scene.path}: the run of {duration:g} s is shorter than one "
+                             f"step of solver.dt = {dt:g} s")
+        every = scene.solver.output_every
+        prog = Progress(duration, "s simulated", label, enabled=progress)
+        for k in range(1, n_steps + 1):
+            state = sim.stepper.step(state, dt)
+            max_phi = max(max_phi, sim.stepper.last_phi)
+            if not np.all(np.isfinite(state.q)):
+                raise SolverError(f"non-finite coordinates at t={state.t:.6g} s")
+            for ob in every_step:
+                ob(sim, state)
+            if k % every == 0 or k == n_steps:
+                for ob in at_output:
+                    ob(sim, state)
+            prog.update(state.t)
+        prog.close()
+        steps, t_end = n_steps, state.t
+        newton += sim.stepper.stats["newton_iterations"]
+    summary = {
+        "scene": scene.path,
+        "kind": scene.scene.kind,
+        "run_time_s": time.perf_counter() - t_start,
+        "simulated_time_s": t_end,
+        "steps": steps,
+        "newton_iterations": int(newton),
+        "tip_position_m": sim.tip(state.q).tolist(),
+        "max_constraint_violation": max_phi,
+        "solver": {"factorizations": sim.stepper.stats["factorizations"],
+                   "rejected_steps": sim.stepper.stats["rejected_steps"],
+                   "linear": "sparse" if md.sparse else "dense"},
+    }
+    return summary, sim, state
+
+
+def installed_state(scene, sim):
+    """Static equilibrium at t = 0; with ``load.release`` and a ``tip_displacement``, the
+    equilibrium with the free end held there (a hand-deflected cable before release)."""
+    md = sim.model
+    disp = np.asarray(scene.load.tip_displacement, float)
+    if not (scene.load.release and np.any(disp != 0.0)):
+        return solve_static(md, t=0.0)
+    i = sim.tip_index
+    q_hold = md.q0.copy()
+    q_hold[i: i + 3] += disp
+    nv = md.cable.coords_per_node
+    hold = NodeClamp(i, md.cable.element.vectors, q_hold[i: i + nv], FixedFrame(), 0.0,
+                     "position", "hold", Role("hold", node=i))
+    held = Model(md.cable, md.q0, md.constraints + [hold], md.loads, md.parts)
+    st = solve_static(held, t=0.0, first_increment=0.1)
+    st.lam = st.lam[: md.m]
+    return st
+
+
+def run_duration(scene, sim):
+    """``scene.duration``, or for a robot scene without one, all repeats of its trajectory."""
+    d = scene.scene.duration
+    if d <= 0 and sim.trajectory is not None:
+        d = sim.trajectory.duration
+    return d

@@ -1,0 +1,297 @@
+"""The scene's sections: one frozen dataclass per TOML table, its fields the table's keys.
+
+SI units throughout; every vector in the world frame unless a key says otherwise; angles in
+radians.  ``[[name]]`` tables (arrays of tables) are tuples of their dataclass in ``Scene``.
+"""
+
+import math
+from dataclasses import dataclass
+
+from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
+from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
+from cable_sim.mechanics.strain import QUANTITIES
+from cable_sim.scene.schema import REQUIRED, key
+
+#: Largest mesh a scene may ask for: a chain of this many elements needs well under 1 GB
+#: on the sparse path; beyond it the run would exhaust memory before saying why.
+MAX_ELEMENTS = 20_000
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """``[scene]``: what is simulated and for how long."""
+
+    kind: str = key("str", REQUIRED, "static or dynamic", ("static", "dynamic"))
+    duration: float = key("float", 0.0, "simulated time of a dynamic scene, s (0: a robot "
+                          "scene's whole trajectory)", low=0.0)
+    gravity: tuple = key("vec3", [0.0, 0.0, -9.81], "gravitational acceleration, world "
+                         "frame, m/s^2")
+    description: str = key("str", "", "free text")
+
+
+@dataclass(frozen=True)
+class CableSpec:
+    """``[cable]``: the first cable (chain 0), its section, material and reference shape."""
+
+    length: float = key("float", REQUIRED, "reference length, m", positive=True)
+    elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
+    element: str = key("str", "ancf3243", "element kind", tuple(ELEMENT_KINDS))
+    width: float = key("float", REQUIRED, "section size along local y, m", positive=True)
+    height: float = key("float", REQUIRED, "section size along local z, m", positive=True)
+    density: float = key("float", REQUIRED, "kg/m^3", positive=True)
+    youngs_modulus: float = key("float", REQUIRED, "Pa", positive=True)
+    shear_modulus: float = key("float", REQUIRED, "Pa; Poisson's ratio is E/(2G) - 1",
+                               positive=True)
+    damping: float = key("float", 0.0, "Kelvin-Voigt retardation time on the strain rate, s",
+                         low=0.0)
+    integration: str = key("str", "poisson_split", "stiffness integration scheme",
+                           ("poisson_split", "full"))
+    curvature: float = key("float", 0.0, "reference (stress-free) curvature in the x-z plane, "
+                           "1/m (an arc from origin, starting along +x)")
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")
+    axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction of a straight cable, world")
+    width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
+
+
+@dataclass(frozen=True)
+class ChainSpec:
+    """``[[cables]]``: a further cable (chain), same section and material as ``[cable]``."""
+
+    length: float = key("float", REQUIRED, "reference length, m", positive=True)
+    elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")
+    axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction, world")
+    width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
+    curvature: float = key("float", 0.0, "reference curvature in the x-z plane, 1/m")
+    start_link: str = key("str", "", "link or 'ground' holding the first node ('' free)")
+    start_mode: str = key("str", "clamp", "clamp or bracket", ("clamp", "bracket"))
+    end_link: str = key("str", "", "link or 'ground' holding the last node ('' free)")
+    end_mode: str = key("str", "bracket", "clamp or bracket", ("clamp", "bracket"))
+
+
+@dataclass(frozen=True)
+class CableJointSpec:
+    """``[[cable_joints]]``: two chain ends joined through a small dummy body (the paper's
+    cable-to-cable coupling); the ends must coincide in the reference configuration."""
+
+    a: tuple = key("end", REQUIRED, "[cable index, 'start' or 'end'] (0 is [cable])")
+    b: tuple = key("end", REQUIRED, "[cable index, 'start' or 'end']")
+    mass: float = key("float", 1e-3, "dummy body mass, kg", positive=True)
+    inertia: float = key("float", 1e-9, "dummy body inertia (each axis), kg m^2", positive=True)
+
+
+@dataclass(frozen=True)
+class ClampSpec:
+    """``[clamp]``: how the first node is held in a scene without a robot."""
+
+    mode: str = key("str", "full", "coordinates clamped at the first node: all of them, the "
+                    "position, or the position and r_x's direction (the section gradients "
+                    "then stay free: with ancf3243 the section can shear at the support and "
+                    "twist about the axis, a mechanism a static solve cannot settle)",
+                    ("full", "position", "position_axis"))
+    motion: str = key("str", "fixed", "prescribed clamp motion", ("fixed", "swing", "spin"))
+    axis: tuple = key("vec3", [0.0, 1.0, 0.0], "rotation axis through the clamp, world")
+    angle: float = key("float", math.pi / 2, "swing amplitude, rad")
+    swing_time: float = key("float", 1.0, "duration of the swing out and back, s",
+                            positive=True)
+    start: float = key("float", 0.0, "start time of the swing, s", low=0.0)
+    rate: float = key("float", 0.0, "spin rate, rad/s")
+    ramp: float = key("float", 0.5, "spin-up time, s", low=0.0)
+
+
+@dataclass(frozen=True)
+class LoadSpec:
+    """``[load]``: point loads on the cable's free end."""
+
+    tip_force: tuple = key("vec3", [0.0, 0.0, 0.0], "force on the free end node (the last "
+                           "node of the last cable), world frame, N")
+    tip_displacement: tuple = key("vec3", [0.0, 0.0, 0.0], "with release: hold the free end "
+                                  "this far from its reference position (world, m)")
+    release: bool = key("bool", False, "hold the tip force (or tip displacement) for the "
+                        "installed state, then release it at t = 0 (a clamped-cable test)")
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """``[solver]``: time step, integrator and linear-algebra settings."""
+
+    dt: float = key("float", 1e-3, "time step, s", low=1e-9, high=1.0)
+    rho_inf: float = key("float", 0.8, "generalized-alpha spectral radius at infinity",
+                         low=0.0, high=1.0)
+    tol: float = key("float", 1e-8, "Newton tolerance on coordinate corrections",
+                     positive=True)
+    constraint_tol: float = key("float", 1e-10, "largest accepted constraint violation, m",
+                                positive=True)
+    newton: str = key("str", "modified", "Jacobian reuse", ("modified", "full"))
+    linear: str = key("str", "auto", "dense or sparse linear algebra",
+                      ("auto", "dense", "sparse"))
+    kernels: str = key("str", "numba", "element kernels", ("numba", "numpy"))
+    error_estimate: str = key("str", "auto", "companion runs for the error estimate (auto: "
+                              "both for dynamic scenes, mesh_doubling for static ones)",
+                              ("auto", "both", "step_doubling", "mesh_doubling", "none"))
+    output_every: int = key("int", 1, "record every n-th step (fatigue counts every step "
+                            "whatever this says)", low=1)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """``[robot]``: where the robot's description comes from and how links are modelled."""
+
+    urdf: str = key("path", "", "URDF file describing the robot (relative to the scene file)")
+    mode: str = key("str", "auto", "driven links as moving frames (auto) or as rigid bodies",
+                    ("auto", "dynamic"))
+    base_origin: tuple = key("vec3", [0.0, 0.0, 0.0], "world position of the root link, m")
+
+
+@dataclass(frozen=True)
+class LinkSpec:
+    """``[[links]]``: one link of an inline robot and the joint to its parent."""
+
+    name: str = key("str", REQUIRED, "link name")
+    parent: str = key("str", "", "parent link ('' for the root)")
+    joint: str = key("str", "", "name of the joint to the parent")
+    type: str = key("str", "fixed", "joint type", ("fixed", "revolute", "continuous",
+                                                   "prismatic"))
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "joint origin in the parent link frame, m")
+    rpy: tuple = key("vec3", [0.0, 0.0, 0.0], "joint frame roll-pitch-yaw in the parent "
+                     "frame, rad")
+    axis: tuple = key("vec3", [0.0, 0.0, 1.0], "joint axis in the joint frame")
+    mass: float = key("float", 0.0, "kg", low=0.0)
+    com: tuple = key("vec3", [0.0, 0.0, 0.0], "centre of mass in the link frame, m")
+    inertia: tuple = key("floats", [0.0, 0.0, 0.0], "about the com, link axes: [Ixx, Iyy, "
+                         "Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], kg m^2")
+    velocity_limit: float = key("float", 0.0, "joint velocity limit (0: none), rad/s or m/s",
+                                low=0.0)
+    draw_to: tuple = key("vec3", [0.0, 0.0, 0.0], "end of the link's drawn segment, link "
+                         "frame, m")
+
+
+@dataclass(frozen=True)
+class TrajectorySpec:
+    """``[trajectory]``: the robot's joint motion (waypoints, a CSV or a bag)."""
+
+    joints: tuple = key("strs", [], "joint names of the columns")
+    times: tuple = key("floats", [], "waypoint times, s")
+    positions: tuple = key("rows", [], "one list of joint positions per waypoint, rad or m")
+    velocities: tuple = key("rows", [], "optional waypoint velocities (same shape)")
+    csv: str = key("path", "", "CSV file t,<joint names...> (relative to the scene file); "
+                   "replaces the waypoints")
+    bag: str = key("path", "", "rosbag2 folder or .mcap with the trajectory (relative to "
+                   "the scene file); replaces the waypoints")
+    topic: str = key("str", "joint_trajectory", "topic of the trajectory in the bag")
+    interpolation: str = key("str", "quintic", "C2 interpolation", ("quintic", "cubic"))
+    repeat: int = key("int", 1, "number of repeats of the motion cycle", low=1, high=1_000_000)
+
+
+@dataclass(frozen=True)
+class AttachSpec:
+    """``[attach]``: what holds the first cable's ends in a robot scene."""
+
+    start_link: str = key("str", "ground", "link (or ground) holding the cable's first node")
+    start_mode: str = key("str", "clamp", "clamp (all nodal coordinates) or bracket (Eq. 9, "
+                          "6 DOF)", ("clamp", "bracket"))
+    end_link: str = key("str", "", "link holding the last node ('' leaves it free)")
+    end_mode: str = key("str", "bracket", "clamp or bracket", ("clamp", "bracket"))
+
+
+@dataclass(frozen=True)
+class FatigueSpec:
+    """``[fatigue]``: the counted quantity, the life curve and the mean-stress data."""
+
+    quantity: str = key("str", "abs_max_principal", "the counted quantity", tuple(QUANTITIES))
+    stress_factor: float = key("float", 1.0, "multiplier from the counted cable quantity to "
+                               "the quantity the curve describes", positive=True)
+    curve: str = key("str", "basquin", "life curve", ("basquin", "strain_life"))
+    m: float = key("float", 5.0, "Basquin inverse slope", positive=True)
+    Sc: float = key("float", 100e6, "Basquin reference stress at Nc, Pa", positive=True)
+    Nc: float = key("float", 1e6, "Basquin reference life, cycles", positive=True)
+    on: str = key("str", "amplitude", "Sc and Sd are amplitudes or ranges",
+                  ("amplitude", "range"))
+    Sd: float = key("float", 0.0, "endurance limit (0: none), Pa", low=0.0)
+    m2: float = key("float", 0.0, "Haibach slope below the endurance limit (0: no damage "
+                    "below)", low=0.0)
+    E: float = key("float", 0.0, "strain-life: Young's modulus of the curve's material, Pa",
+                   low=0.0)
+    sigma_f: float = key("float", 0.0, "fatigue strength coefficient sigma_f' (strain-life, "
+                         "Morrow), Pa", low=0.0)
+    b: float = key("float", -0.1, "fatigue strength exponent (strain-life), < 0")
+    eps_f: float = key("float", 0.0, "fatigue ductility coefficient (strain-life)", low=0.0)
+    c: float = key("float", -0.6, "fatigue ductility exponent (strain-life), < 0")
+    Su: float = key("float", 0.0, "ultimate strength (Goodman, Gerber), Pa", low=0.0)
+    Sy: float = key("float", 0.0, "yield strength (Soderberg), Pa", low=0.0)
+    gamma: float = key("float", 0.5, "Walker exponent, in (0, 1]")
+    methods: tuple = key("strs", [], "mean-stress corrections to compare (default: goodman, "
+                         "gerber and none when fatigue.Su is given, else none)",
+                         tuple(MEAN_STRESS_METHODS))
+    hysteresis: float = key("float", 0.0, "rainflow hysteresis gate, units of the scaled "
+                            "quantity", low=0.0)
+    closed: bool = key("bool", False, "count a non-repeating run as one closed cycle")
+    default_points: bool = key("bool", True, "include the default points of interest")
+    source: str = key("str", "", "where the curve's data come from (free text)")
+
+
+@dataclass(frozen=True)
+class PointSpec:
+    """``[[points]]``: a point of interest added to the defaults."""
+
+    name: str = key("str", REQUIRED, "point name")
+    element: int = key("int", REQUIRED, "element number, 1 = next to the cable's start",
+                       low=1)
+    xi: float = key("float", 0.5, "axial position in the element, [0, 1]", low=0.0, high=1.0)
+    y: float = key("float", 0.0, "section offset along the width, m")
+    z: float = key("float", 0.0, "section offset along the height, m")
+
+
+#: TOML table name -> (Scene attribute, dataclass, is an array of tables), in file order.
+SECTIONS = {
+    "scene": ("scene", SceneSpec, False),
+    "cable": ("cable", CableSpec, False),
+    "cables": ("cables", ChainSpec, True),
+    "cable_joints": ("cable_joints", CableJointSpec, True),
+    "clamp": ("clamp", ClampSpec, False),
+    "load": ("load", LoadSpec, False),
+    "solver": ("solver", SolverSpec, False),
+    "robot": ("robot", RobotSpec, False),
+    "links": ("links", LinkSpec, True),
+    "trajectory": ("trajectory", TrajectorySpec, False),
+    "attach": ("attach", AttachSpec, False),
+    "fatigue": ("fatigue", FatigueSpec, False),
+    "points": ("points", PointSpec, True),
+}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A loaded, validated scene: every section with every key (defaults filled in).
+
+    ``path`` is the scene file as given; file keys (``robot.urdf``, ``trajectory.csv``,
+    ``trajectory.bag``) hold absolute paths.  Make variants with ``cable_sim.scene.variant``
+    (which re-runs every check), never by editing.
+    """
+
+    path: str
+    scene: SceneSpec
+    cable: CableSpec
+    cables: tuple
+    cable_joints: tuple
+    clamp: ClampSpec
+    load: LoadSpec
+    solver: SolverSpec
+    robot: RobotSpec
+    links: tuple
+    trajectory: TrajectorySpec
+    attach: AttachSpec
+    fatigue: FatigueSpec
+    points: tuple
+    #: the file has a ``[fatigue]`` section (else its curve is only the schema's default)
+    fatigue_given: bool = False
+
+    @property
+    def has_robot(self):
+        """True for a robot scene (inline ``[[links]]`` or ``robot.urdf``)."""
+        return bool(self.links) or bool(self.robot.urdf)
+
+    @property
+    def dynamic(self):
+        """True for a dynamic scene."""
+        return self.scene.kind == "dynamic"

@@ -1,0 +1,62 @@
+"""Work-precision study: convergence order, the per-run error estimate, the plot."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cable_sim.runs import study
+from cable_sim.scene import load_scene
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_static_cantilever_converges_at_the_elements_theoretical_order():
+    """Reference: the element interpolates the section gradients r_y, r_z linearly along
+    the axis, so its bending (like a shear-deformable element with a linear rotation
+    field) converges at order 2 in h; the observed order of the tip deflection under
+    gravity must be 2 +- 0.15, and the reference is Richardson-extrapolated."""
+    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml", ["cable.elements=2"])
+    rungs, refs = study.run_study(scene, "tip", levels=4)
+    orders = [r.order for r in rungs if np.isfinite(r.order)]
+    print("\nobserved orders:", [f"{o:.3f}" for o in orders])
+    assert refs["elements"]["method"] == "richardson"
+    assert all(abs(o - 2.0) < 0.15 for o in orders)
+
+
+@pytest.mark.parametrize("scene_name, variant, method", [
+    ("cantilever_gravity.toml", "elements", "auto"),        # mesh doubling
+    ("cantilever_tip_load.toml", "elements", "auto"),
+    ("cantilever_swing.toml", "elements", "auto"),          # both; the mesh error dominates
+    ("cantilever_swing.toml", "dt", "step_doubling")])
+def test_error_estimate_within_factor_3_of_the_studys_true_error(scene_name, variant, method):
+    """The per-run error_estimate against the error the study measures on the ladder that
+    refines what the estimate measures (absolute errors)."""
+    ov = [f"solver.error_estimate=\"{method}\""]
+    if "swing" in scene_name:
+        # mid-swing, with Newton converged far below the time-discretization error (at the
+        # end of the ring-down that error is ~1e-9 m, the size of Newton's tolerance)
+        ov += ["scene.duration=0.5", "solver.tol=1e-12", "solver.constraint_tol=1e-12"]
+    scene = load_scene(ROOT / "scenes" / scene_name, ov)
+    rungs, _ = study.run_study(scene, "tip", levels=3)
+    base = next(r for r in rungs if r.variant == variant)
+    ratio = base.error_estimate / abs(base.quantity - base.reference)
+    print(f"\n{scene_name}: estimate / true error = {ratio:.3f}")
+    assert 1 / 3 <= ratio <= 3
+
+
+def test_plot_is_a_png_with_one_line_per_variant(tmp_path):
+    """The plot file is a valid PNG (signature, decodes) with one line per variant."""
+    from PIL import Image
+    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml",
+                       ["cable.elements=2", "cable.shear_modulus=1.5e8"])   # nu > 0: 2 variants
+    rungs, _ = study.run_study(scene, "tip", levels=3)
+    n = study.plot(tmp_path / "study.png", rungs, "tip", 0.05)
+    assert n == 2 == len({r.variant for r in rungs})
+    raw = (tmp_path / "study.png").read_bytes()
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n"
+    img = Image.open(tmp_path / "study.png")
+    img.verify()
+    assert img.size == (640, 480)
+    best = study.cheapest(rungs, 0.05)
+    assert best is not None and best.total_error <= 0.05
