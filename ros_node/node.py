@@ -723,7 +723,7 @@ def _centreline_points(cable, k):
     """Top-surface points (z = +h/2) at the ``k`` centre-line points of ``cable_shape``."""
     ne = cable.n_elements
     per = (k - 1) // ne
-    h = cable.element.height
+    h = 2 * cable.element.section.extent_z
     pts = [Point(f"c{i}", min(i // per, ne - 1), (i - min(i // per, ne - 1) * per) / per,
                  0.0, 0.5 * h) for i in range(k)]
     return pts

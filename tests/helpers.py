@@ -5,7 +5,8 @@ import numpy as np
 from cable_sim.mechanics.cable import Cable, ChainShape
 from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.frames import FixedFrame
-from cable_sim.mechanics.material import Material, Section
+from cable_sim.mechanics.material import Material
+from cable_sim.mechanics.section import Section
 from cable_sim.mechanics.model import Model
 
 L, W, H, RHO, E, G = 0.3, 0.02, 0.02, 4200.0, 4.0e8, 2.0e8
@@ -16,7 +17,7 @@ def paper_cable(n_elements, length=L, height=H, E_=E, G_=G, damping=0.0, kernels
                 integration="poisson_split", element="ancf3243", shapes=None, **shape):
     """The paper's cable (or a variant) as one chain, or the given chain shapes."""
     shapes = shapes or [ChainShape(length, n_elements, **shape)]
-    return Cable(shapes, element, Section(W, height), Material(E_, G_, RHO), damping=damping,
+    return Cable(shapes, element, Section("rectangle", W, height), Material(E_, G_, RHO), damping=damping,
                  kernels=kernels, integration=integration)
 
 

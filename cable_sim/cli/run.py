@@ -70,5 +70,6 @@ def cmd_life(args):
     else:
         print_summary(summary)
         print()
-        print(format_table(job.life, job.scene.fatigue.quantity))
+        print(format_table(job.life, job.scene.fatigue.quantity,
+                           named=[p.name for p in job.scene.points]))
     return 0

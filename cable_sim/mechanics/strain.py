@@ -7,10 +7,10 @@ Green-Lagrange strain tensor (Eq. 6) is evaluated in the point's local material 
 ``gamma_ij = 2 eps_ij``, ``sigma = E_voigt [eps_11, eps_22, eps_33, gamma_23, gamma_13,
 gamma_12]``), and its principal values are the eigenvalues of S.
 
-Default points, as in the paper: the top (z = +h/2) and bottom (z = -h/2) surfaces of every
-element on the section's centre line (y = 0), at the element's end next to the base for
-the first element (xi = 0, the clamp, where the bending moment of a clamped cable peaks)
-and at mid-element (xi = 0.5) for the others.  Scenes add their own points.
+Default points (``default_points``): every element's ends and middle on every chain, at the
+top, bottom and both sides of the section, so the critical fibre is among them wherever
+the cable bends most (the clamp, the bracket end, a side fibre of a cable bending sideways).
+Scenes add their own points by arc length.
 """
 
 from dataclasses import dataclass
@@ -38,14 +38,45 @@ class Point:
     z: float
 
 
-def default_points(n_elements, height):
-    """Top and bottom of every element (see the module docstring for the positions)."""
-    pts = []
-    for e in range(n_elements):
-        xi = 0.0 if e == 0 else 0.5
-        pts.append(Point(f"elem{e + 1}_top", e, xi, 0.0, 0.5 * height))
-        pts.append(Point(f"elem{e + 1}_bottom", e, xi, 0.0, -0.5 * height))
+#: The fibres of the default points: name -> angle around the section from its top (+z)
+#: towards +y, rad.
+SIDES = {"top": 0.0, "left": 0.5 * np.pi, "bottom": np.pi, "right": -0.5 * np.pi}
+
+
+def station_name(chain, s):
+    """``s150mm`` (``cable1_s150mm`` on a further chain): a station's name by arc length."""
+    mm = round(s * 1000.0, 1)
+    text = f"s{mm:g}mm"
+    return text if chain == 0 else f"cable{chain}_{text}"
+
+
+def default_points(chains, section):
+    """Every element's ends and middle on every chain, at the top, bottom and both sides.
+
+    ``chains`` is a list of ``(length, elements)``; a point at a node between two elements
+    belongs to the element that starts there (the last node to the last element).  Names:
+    ``station_name`` + ``_top`` / ``_bottom`` / ``_left`` (+y) / ``_right`` (-y).
+    """
+    pts, first = [], 0
+    for c, (length, ne) in enumerate(chains):
+        for k in range(2 * ne + 1):
+            e, xi = (k // 2, 0.5 * (k % 2)) if k < 2 * ne else (ne - 1, 1.0)
+            s = length * k / (2 * ne)
+            for side, angle in SIDES.items():
+                y, z = section.surface_point(angle)
+                pts.append(Point(f"{station_name(c, s)}_{side}", first + e, xi, y, z))
+        first += ne
     return pts
+
+
+def locate(chains, chain, s):
+    """Global element index and axial position xi of arc length ``s`` on a chain of a cable
+    meshed uniformly (``chains``: list of ``(length, elements)``)."""
+    length, ne = chains[chain]
+    first = sum(n for _, n in chains[:chain])
+    h = length / ne
+    e = min(int(s / h), ne - 1)
+    return first + e, min(max(s / h - e, 0.0), 1.0)
 
 
 def stress_from_strain(eps, material):
@@ -71,9 +102,16 @@ class PointEvaluator:
 
     The element's strain operator precomputes what does not change in time, so one
     evaluation is a few batched products (the recorders call it every output step).
+
+    ``recovery`` (for elements whose strain converges slowly pointwise: ``ancf3243``, whose
+    section gradients are linear along the element, so its bending strain is the element's
+    mean curvature and converges as O(h) at a clamp): the strain at a point is interpolated
+    linearly in arc length between the mid-points of the two nearest elements of its chain
+    (extrapolated beyond the first and last mid-point), where the element's curvature is
+    superconvergent; a chain of one element keeps the pointwise strain.
     """
 
-    def __init__(self, cable, points):
+    def __init__(self, cable, points, recovery=False):
         self.cable, self.points = cable, list(points)
         el = cable.element
         for p in self.points:
@@ -83,14 +121,46 @@ class PointEvaluator:
             if not (0.0 <= p.xi <= 1.0 and el.section.contains(p.y, p.z)):
                 raise ValueError(f"point {p.name}: xi must be in [0, 1] and (y, z) inside "
                                  "the section")
-        self._strain = el.strain_operator(np.array([p.element for p in self.points], int),
-                                          np.array([p.xi for p in self.points], float),
-                                          np.array([p.y for p in self.points], float),
-                                          np.array([p.z for p in self.points], float))
+        samples = self._samples(recovery)
+        self._strain = el.strain_operator(samples[0], samples[1], samples[2], samples[3])
+        self._weights = samples[4]             # (P, S): point strain = W @ sample strain
+
+    def _samples(self, recovery):
+        """Sample points (element, xi, y, z) and the weights (P, S) that combine them."""
+        P = len(self.points)
+        if not recovery:
+            return ([p.element for p in self.points], [p.xi for p in self.points],
+                    [p.y for p in self.points], [p.z for p in self.points], np.eye(P))
+        cab = self.cable
+        rows, e_s, xi_s, y_s, z_s = [], [], [], [], []
+        for p in self.points:
+            chain = cab.element_chain[p.element]
+            elems = np.where(cab.element_chain == chain)[0]
+            if len(elems) < 2:
+                pairs = [(p.element, p.xi, 1.0)]
+            else:
+                h = cab.shapes[chain].length / cab.shapes[chain].elements
+                s = cab.element_start[p.element] + p.xi * h
+                mids = cab.element_start[elems] + 0.5 * h
+                k = int(np.clip(np.searchsorted(mids, s) - 1, 0, len(elems) - 2))
+                w = (s - mids[k]) / (mids[k + 1] - mids[k])
+                pairs = [(elems[k], 0.5, 1.0 - w), (elems[k + 1], 0.5, w)]
+            row = {}
+            for e, xi, w in pairs:
+                j = len(e_s)
+                e_s.append(e), xi_s.append(xi), y_s.append(p.y), z_s.append(p.z)
+                row[j] = w
+            rows.append(row)
+        W = np.zeros((P, len(e_s)))
+        for i, row in enumerate(rows):
+            for j, w in row.items():
+                W[i, j] = w
+        return e_s, xi_s, y_s, z_s, W
 
     def evaluate(self, q):
         """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q."""
         el = self.cable.element
         eps = self._strain(el.element_vectors(q[: self.cable.n]))
+        eps = np.einsum("ps,sij->pij", self._weights, eps)
         S = stress_from_strain(eps, el.material)
         return eps, S, counted_quantities(eps, S)

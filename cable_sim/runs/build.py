@@ -19,7 +19,7 @@ from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.constraints.dot import Anchor, Role, perpendiculars
 from cable_sim.mechanics.constraints.robot_joints import body_frame
 from cable_sim.mechanics.frames import FixedFrame, RotatingFrame, SpinProfile, SwingProfile
-from cable_sim.mechanics.material import Material, Section
+from cable_sim.mechanics.material import Material
 from cable_sim.mechanics.model import Model
 from cable_sim.mechanics.robot import Link, Robot, RobotError
 from cable_sim.mechanics.robot_model import RobotParts
@@ -58,7 +58,7 @@ def make_cable(scene):
                          c.curvature)]
     chains += [ChainShape(d.length, d.elements, d.origin, d.axis, d.width_direction,
                           d.curvature) for d in scene.cables]
-    return Cable(chains, c.element, Section(c.width, c.height),
+    return Cable(chains, c.element, scene.section_spec,
                  Material(c.youngs_modulus, c.shear_modulus, c.density), damping=c.damping,
                  kernels=scene.solver.kernels, integration=c.integration)
 

@@ -73,9 +73,15 @@ def estimate_error(scene, summary, trajectory_samples=None, setup=None, companio
                "tip_position_norm_m": float(np.hypot(t_["tip_position_norm_m"],
                                                      m_["tip_position_norm_m"])),
                "time": t_, "mesh": m_}
-        if "life_rel" in t_ and "life_rel" in m_:
-            out.update(life_point=t_["life_point"], life_method=t_["life_method"],
-                       life_rel=float(np.hypot(t_["life_rel"], m_["life_rel"])))
+        for key, where in (("life_rel", "life_point"), ("reaction_rel", "reaction_joint"),
+                           ("critical_life_rel", None)):
+            if key in t_ and key in m_:
+                out[key] = float(np.hypot(t_[key], m_[key]))
+                if where:   # named after the larger part
+                    out[where] = (t_ if t_[key] > m_[key] else m_)[where]
+        for key in ("life_method", "critical_point"):
+            if key in m_:
+                out[key] = m_[key]
     out["method"] = method
     out["companion_run_time_s"] = time.perf_counter() - t0
     return out

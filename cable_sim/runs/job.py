@@ -5,13 +5,55 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cable_sim.mechanics.strain import Point
 from cable_sim.runs.estimate import run
 from cable_sim.runs.frames import FrameRecorder
-from cable_sim.runs.life import damage_columns, life_of, scene_points
+from cable_sim.runs.life import damage_columns, life_of, scene_points, strain_recovery
 from cable_sim.runs.observers import History, PointRecorder, ReactionRecorder
 from cable_sim.runs.simulate import run_duration
 from cable_sim.scene import SceneError
+
+
+#: Points whose life (in the run or its companion) is this many times the critical life or
+#: longer do not enter the life's error estimate: no refinement makes them critical.
+RELEVANT_LIFE_RATIO = 1e3
+
+
+def life_change(main, comp, factor):
+    """The life's error estimate from a companion run: the worst relative change (times the
+    Richardson ``factor``) over every point whose life is within ``RELEVANT_LIFE_RATIO`` of
+    the critical life, with that point's name; and the critical point's own."""
+    m = main["methods"][0]
+    lives = main["life_repeats"]
+    crit = main["critical_point"]
+    crit_life = lives[crit][m]
+    worst, where = 0.0, crit
+    for name, by_method in lives.items():
+        a, b = by_method[m], comp["life_repeats"][name][m]
+        if not (np.isfinite(a) and a > 0):
+            continue
+        if min(a, b) > RELEVANT_LIFE_RATIO * crit_life:
+            continue
+        rel = abs(a - b) * factor / a if np.isfinite(b) else float("inf")
+        if rel > worst:
+            worst, where = rel, name
+    a, b = crit_life, comp["life_repeats"][crit][m]
+    crit_rel = (abs(a - b) * factor / a if np.isfinite(a) and a > 0 and np.isfinite(b)
+                else float("nan"))
+    return {"life_point": where, "life_method": m, "life_rel": worst,
+            "critical_point": crit, "critical_life_rel": crit_rel}
+
+
+def reaction_change(main, comp, factor):
+    """The reactions' error estimate: the worst relative change of a peak reaction force
+    over the joints (times ``factor``), with the joint's name."""
+    worst, where = 0.0, None
+    for joint, r in main.items():
+        a, b = r["peak_force_N"], comp.get(joint, {}).get("peak_force_N", float("nan"))
+        if a > 0 and np.isfinite(b):
+            rel = abs(a - b) * factor / a
+            if rel > worst:
+                worst, where = rel, joint
+    return {"reaction_joint": where, "reaction_rel": worst}
 
 
 @dataclass
@@ -24,18 +66,6 @@ class JobResult:
     life: dict = None
     frames: FrameRecorder = None
     sim: object = None
-
-
-def remap_points(points, n_from, n_to):
-    """Points of a uniform n_from-element mesh at the same arc lengths on an n_to mesh."""
-    if n_from == n_to:
-        return list(points)
-    out = []
-    for p in points:
-        s = (p.element + p.xi) / n_from * n_to
-        e = min(int(s), n_to - 1)
-        out.append(Point(p.name, e, s - e, p.y, p.z))
-    return out
 
 
 def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=False,
@@ -57,7 +87,8 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
 
     def setup(sim):
         # the counted history at every step: output thinning must not thin the count
-        obs = [PointRecorder(sim.cable, points, every_step=life)]
+        obs = [PointRecorder(sim.cable, points, every_step=life,
+                             recovery=strain_recovery(scene))]
         rec["points"] = obs[0]
         if sim.robot is not None:
             obs.append(ReactionRecorder(sim))
@@ -74,18 +105,23 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     companion = {}
 
     def comp_setup(sim):
-        # the same material points on the companion's mesh (mesh doubling refines it)
-        companion["points"] = PointRecorder(sim.cable, remap_points(
-            points, scene.cable.elements, sim.cable.n_elements), every_step=True)
-        return [companion["points"]]
+        # the same points (by arc length) on the companion's mesh (mesh doubling refines it)
+        companion["points"] = PointRecorder(sim.cable, scene_points(sim.scene),
+                                            every_step=True,
+                                            recovery=strain_recovery(sim.scene))
+        obs = [companion["points"]]
+        if sim.robot is not None:
+            companion["reactions"] = ReactionRecorder(sim)
+            obs.append(companion["reactions"])
+        return obs
 
     def hook(csim, factor):
-        main = life_of(scene, rec["sim"], rec["points"])
-        comp = life_of(scene, csim, companion["points"])
-        crit, m = main["critical_point"], main["methods"][0]
-        a, b = main["life_repeats"][crit][m], comp["life_repeats"][crit][m]
-        rel = abs(a - b) * factor / a if np.isfinite(a) and a > 0 else float("nan")
-        return {"life_point": crit, "life_method": m, "life_rel": rel}
+        out = life_change(life_of(scene, rec["sim"], rec["points"]),
+                          life_of(csim.scene, csim, companion["points"]), factor)
+        if "reactions" in rec and "reactions" in companion:
+            out.update(reaction_change(rec["reactions"].summary(),
+                                       companion["reactions"].summary(), factor))
+        return out
 
     summary, sim, _ = run(scene, [hist], progress=progress, trajectory_samples=trajectory_samples,
                           setup=setup, companion_setup=comp_setup if life else None,

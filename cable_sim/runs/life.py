@@ -19,18 +19,38 @@ import numpy as np
 from cable_sim.fatigue.assessment import cumulative_damage, life_table
 from cable_sim.fatigue.methods import material_parameters
 from cable_sim.fatigue.sn import BasquinCurve, StrainLifeCurve
-from cable_sim.mechanics.strain import Point, default_points
+from cable_sim.mechanics.strain import Point, default_points, locate
 from cable_sim.scene import SceneError
 
 
 def scene_points(scene):
-    """The points of interest of a scene (defaults, then the scene's own)."""
+    """The points of interest of a scene: the defaults (every element's ends and middle at
+    four fibres, on every chain), then the scene's own ``[[points]]`` by arc length."""
     c = scene.cable
-    pts = default_points(c.elements, c.height) if scene.fatigue.default_points else []
-    pts += [Point(p.name, p.element - 1, p.xi, p.y, p.z) for p in scene.points]
+    chains = [(c.length, c.elements)] + [(d.length, d.elements) for d in scene.cables]
+    section = scene.section_spec
+    pts = []
+    for p in scene.points:
+        e, xi = locate(chains, p.chain, p.s)
+        if p.angle is not None:
+            y, z = section.surface_point(p.angle)
+        elif p.y is None and p.z is None:
+            y, z = section.surface_point(0.0)
+        else:
+            y, z = p.y or 0.0, p.z or 0.0
+        pts.append(Point(p.name, e, xi, y, z))
+    # the scene's own points first: they lead the table and win a tie for the critical one
+    if scene.fatigue.default_points:
+        pts += default_points(chains, section)
     if len({p.name for p in pts}) != len(pts):
         raise SceneError(f"{scene.path}: a [[points]] name repeats a default point's name")
     return pts
+
+
+def strain_recovery(scene):
+    """Whether the points' strain is recovered from element mid-points (``cable.strain_recovery``)."""
+    mode = scene.cable.strain_recovery
+    return (mode == "midpoint" or (mode == "auto" and scene.cable.element == "ancf3243"))
 
 
 def make_curve(fat):
@@ -67,9 +87,12 @@ def life_of(scene, sim, recorder):
         raise SceneError(f"{scene.path}: {exc}; simulate at least the trajectory's duration "
                          "(scene.duration = 0 does)") from None
     series = recorder.series(fat.quantity)
-    res["points"] = [{"name": p.name, "element": p.element + 1, "xi": p.xi, "y": p.y,
-                      "z": p.z, "max": float(series[:, j].max()),
-                      "min": float(series[:, j].min())}
+    cab = sim.cable
+    res["points"] = [{"name": p.name, "chain": int(cab.element_chain[p.element]),
+                      "s": float(cab.element_start[p.element]
+                                 + p.xi * cab.element.lengths[p.element]),
+                      "element": p.element + 1, "xi": p.xi, "y": p.y, "z": p.z,
+                      "max": float(series[:, j].max()), "min": float(series[:, j].min())}
                      for j, p in enumerate(recorder.points)]
     return res
 
@@ -83,16 +106,30 @@ def damage_columns(scene, recorder):
     return {f"damage:{p.name}": dmg[:, j] for j, p in enumerate(recorder.points)}
 
 
-def format_table(result, quantity):
-    """The paper's Table 3 layout: life in repeats, points as rows, methods as columns."""
+def format_table(result, quantity, named=(), shown=5):
+    """The paper's Table 3 layout: life in repeats, points as rows, methods as columns.
+
+    The scene's own points (``named``) are all shown, then the ``shown`` default points of
+    shortest life; the rest are in the JSON summary.
+    """
     methods = result["methods"]
     crit = result["critical_point"]
+    life = result["life_repeats"]
+    names = [p["name"] for p in result["points"]]
+    own = [n for n in names if n in set(named)]
+    rest = sorted((n for n in names if n not in set(named)),
+                  key=lambda n: min(life[n][m] for m in methods))
+    rows = own + [n for n in rest[:shown] if n not in own]
+    if crit not in rows:
+        rows.append(crit)
     lines = [f"Life in repeats of the motion cycle (counted: {quantity})",
-             f"{'point':<18}" + "".join(f"{m:>14}" for m in methods)]
-    for p in result["points"]:
-        nm = p["name"]
-        row = f"{nm + (' *' if nm == crit else ''):<18}"
-        row += "".join(f"{result['life_repeats'][nm][m]:>14.3e}" for m in methods)
+             f"{'point':<22}" + "".join(f"{m:>14}" for m in methods)]
+    for nm in rows:
+        row = f"{nm + (' *' if nm == crit else ''):<22}"
+        row += "".join(f"{life[nm][m]:>14.3e}" for m in methods)
         lines.append(row)
+    hidden = len(names) - len(rows)
+    if hidden > 0:
+        lines.append(f"({hidden} more points of longer life: --json or --out summary.json)")
     lines.append(f"* shortest life: {crit}")
     return "\n".join(lines)

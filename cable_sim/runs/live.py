@@ -17,7 +17,7 @@ import numpy as np
 from cable_sim.fatigue.accumulator import DamageAccumulator
 from cable_sim.mechanics.strain import PointEvaluator
 from cable_sim.runs.build import build, make_robot
-from cable_sim.runs.life import make_curve, material, scene_points
+from cable_sim.runs.life import make_curve, material, scene_points, strain_recovery
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.statics import solve_static
 
@@ -210,7 +210,7 @@ class LiveSimulation:
         md = self.sim.model
         st = solve_static(md, t=t)
         self.state = self.sim.stepper.initial_state(st.q, None, t)
-        self._rec = PointEvaluator(self.sim.cable, self.points)
+        self._rec = PointEvaluator(self.sim.cable, self.points, strain_recovery(self.scene))
         self._observe()
 
     def _restart(self, t_rel, q, why):

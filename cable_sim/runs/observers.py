@@ -41,12 +41,14 @@ class PointRecorder:
     points : list of cable_sim.mechanics.strain.Point
     every_step : bool
         Record at every step (the fatigue count), not only at output steps.
+    recovery : bool
+        Recover the strain from element mid-points (``PointEvaluator``).
     """
 
-    def __init__(self, cable, points, every_step=False):
+    def __init__(self, cable, points, every_step=False, recovery=False):
         self.cable, self.points = cable, list(points)
         self.every_step = every_step
-        self.evaluator = PointEvaluator(cable, self.points)
+        self.evaluator = PointEvaluator(cable, self.points, recovery)
         self.t, self.values = [], {k: [] for k in QUANTITIES}
 
     def evaluate(self, q):

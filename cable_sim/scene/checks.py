@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
+from cable_sim.mechanics.elements.registry import INTEGRATIONS, VECTORS
 from cable_sim.scene.schema import SceneError
 
 
@@ -57,6 +58,27 @@ def _directions(where, axis, width, src):
 
 def _check_cable(sc, src):
     c = sc.cable
+    need = {"rectangle": ("width", "height"), "circle": ("diameter",),
+            "annulus": ("diameter", "inner_diameter")}[c.section]
+    for name in need:
+        if getattr(c, name) <= 0:
+            raise SceneError(f"{src}: cable.{name} must be > 0 for a {c.section} section")
+    if c.section == "annulus" and c.inner_diameter >= c.diameter:
+        raise SceneError(f"{src}: cable.inner_diameter ({c.inner_diameter:g} m) must be smaller "
+                         f"than cable.diameter ({c.diameter:g} m)")
+    if sc.clamp.mode == "position_axis" and not sc.has_robot:
+        vecs = VECTORS[c.element]
+        if "r_x" not in vecs:
+            raise SceneError(f"{src}: clamp.mode = 'position_axis' holds r_x, which nodes of "
+                             f"{c.element} do not carry ({', '.join(vecs)})")
+        if "r_y" in vecs:
+            raise SceneError(f"{src}: clamp.mode = 'position_axis' leaves the section of "
+                             f"{c.element} free to shear and twist at the clamp, a mechanism "
+                             "with no static equilibrium; use 'full' (or an element without "
+                             "section vectors, ancf_cable)")
+    if c.integration != "default" and c.integration not in INTEGRATIONS[c.element]:
+        raise SceneError(f"{src}: cable.integration = {c.integration!r} is not a scheme of "
+                         f"{c.element} (its schemes: {', '.join(INTEGRATIONS[c.element])})")
     nu = c.youngs_modulus / (2 * c.shear_modulus) - 1
     if not -1.0 < nu < 0.5:
         raise SceneError(f"{src}: cable.shear_modulus gives Poisson's ratio {nu:.3g}, "
@@ -180,13 +202,21 @@ def _check_points(sc, src):
     names = [p.name for p in sc.points]
     if len(set(names)) != len(names):
         raise SceneError(f"{src}: points: duplicate point names")
+    lengths = [c.length] + [d.length for d in sc.cables]
+    section = sc.section_spec
     for i, p in enumerate(sc.points):
-        if p.element > c.elements:
-            raise SceneError(f"{src}: points[{i}].element = {p.element} but the cable has "
-                             f"{c.elements} elements")
-        if abs(p.y) > c.width / 2 or abs(p.z) > c.height / 2:
-            raise SceneError(f"{src}: points[{i}] ({p.name}): (y, z) = ({p.y:g}, {p.z:g}) m "
-                             "is outside the section")
+        if p.chain >= len(lengths):
+            raise SceneError(f"{src}: points[{i}].chain = {p.chain}, but the scene has "
+                             f"{len(lengths)} cable(s) (0 to {len(lengths) - 1})")
+        if p.s > lengths[p.chain] * (1 + 1e-12):
+            raise SceneError(f"{src}: points[{i}].s = {p.s:g} m is beyond the end of cable "
+                             f"{p.chain} ({lengths[p.chain]:g} m)")
+        if p.angle is not None and (p.y is not None or p.z is not None):
+            raise SceneError(f"{src}: points[{i}] ({p.name}): give angle or y and z, not both")
+        y, z = p.y or 0.0, p.z or 0.0
+        if not section.contains(y, z):
+            raise SceneError(f"{src}: points[{i}] ({p.name}): (y, z) = ({y:g}, {z:g}) m is "
+                             "outside the section")
 
 
 def _check_files(sc, src):

@@ -8,7 +8,8 @@ import math
 from dataclasses import dataclass
 
 from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
-from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
+from cable_sim.mechanics.elements.registry import ELEMENT_KINDS, INTEGRATIONS
+from cable_sim.mechanics.section import Section
 from cable_sim.mechanics.strain import QUANTITIES
 from cable_sim.scene.schema import REQUIRED, key
 
@@ -36,18 +37,30 @@ class CableSpec:
     length: float = key("float", REQUIRED, "reference length, m", positive=True)
     elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
     element: str = key("str", "ancf3243", "element kind", tuple(ELEMENT_KINDS))
-    width: float = key("float", REQUIRED, "section size along local y, m", positive=True)
-    height: float = key("float", REQUIRED, "section size along local z, m", positive=True)
+    section: str = key("str", "rectangle", "cross-section shape", ("rectangle", "circle",
+                                                                   "annulus"))
+    width: float = key("float", 0.0, "rectangle: size along the section's y (width), m",
+                       low=0.0)
+    height: float = key("float", 0.0, "rectangle: size along the section's z (height), m",
+                        low=0.0)
+    diameter: float = key("float", 0.0, "circle or annulus: outer diameter, m", low=0.0)
+    inner_diameter: float = key("float", 0.0, "annulus: inner diameter, m", low=0.0)
     density: float = key("float", REQUIRED, "kg/m^3", positive=True)
     youngs_modulus: float = key("float", REQUIRED, "Pa", positive=True)
     shear_modulus: float = key("float", REQUIRED, "Pa; Poisson's ratio is E/(2G) - 1",
                                positive=True)
     damping: float = key("float", 0.0, "Kelvin-Voigt retardation time on the strain rate, s",
                          low=0.0)
-    integration: str = key("str", "poisson_split", "stiffness integration scheme",
-                           ("poisson_split", "full"))
-    curvature: float = key("float", 0.0, "reference (stress-free) curvature in the x-z plane, "
-                           "1/m (an arc from origin, starting along +x)")
+    integration: str = key("str", "default", "stiffness integration scheme of the element "
+                           "(default: the element's recommended one; see docs)",
+                           ("default",) + tuple(sorted({i for v in INTEGRATIONS.values()
+                                                        for i in v})))
+    strain_recovery: str = key("str", "auto", "strain at the points: pointwise from the "
+                               "element, or recovered from element mid-points (auto: "
+                               "midpoint for ancf3243, pointwise otherwise)",
+                               ("auto", "pointwise", "midpoint"))
+    curvature: float = key("float", 0.0, "reference (stress-free) curvature, 1/m: an arc from "
+                           "origin starting along axis, bending towards axis x width")
     origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")
     axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction of a straight cable, world")
     width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
@@ -226,20 +239,28 @@ class FatigueSpec:
     hysteresis: float = key("float", 0.0, "rainflow hysteresis gate, units of the scaled "
                             "quantity", low=0.0)
     closed: bool = key("bool", False, "count a non-repeating run as one closed cycle")
-    default_points: bool = key("bool", True, "include the default points of interest")
+    default_points: bool = key("bool", True, "include the default points of interest: every "
+                               "element's ends and middle, at the top, bottom and both sides "
+                               "of the section, on every chain")
     source: str = key("str", "", "where the curve's data come from (free text)")
 
 
 @dataclass(frozen=True)
 class PointSpec:
-    """``[[points]]``: a point of interest added to the defaults."""
+    """``[[points]]``: a point of interest added to the defaults, by arc length.
+
+    Give the fibre by ``angle`` around the section (0 the top, +z; pi/2 the +y side), which
+    puts the point on the surface, or by the section offsets ``y``, ``z``; neither: the top.
+    """
 
     name: str = key("str", REQUIRED, "point name")
-    element: int = key("int", REQUIRED, "element number, 1 = next to the cable's start",
-                       low=1)
-    xi: float = key("float", 0.5, "axial position in the element, [0, 1]", low=0.0, high=1.0)
-    y: float = key("float", 0.0, "section offset along the width, m")
-    z: float = key("float", 0.0, "section offset along the height, m")
+    s: float = key("float", REQUIRED, "arc length from the chain's first node, m", low=0.0)
+    chain: int = key("int", 0, "cable the point is on (0 is [cable], 1 the first [[cables]])",
+                     low=0)
+    angle: float = key("float", None, "angle around the section from its top (+z) towards "
+                       "+y, rad: the surface fibre there")
+    y: float = key("float", None, "section offset along the width, m (instead of angle)")
+    z: float = key("float", None, "section offset along the height, m (instead of angle)")
 
 
 #: TOML table name -> (Scene attribute, dataclass, is an array of tables), in file order.
@@ -285,6 +306,12 @@ class Scene:
     points: tuple
     #: the file has a ``[fatigue]`` section (else its curve is only the schema's default)
     fatigue_given: bool = False
+
+    @property
+    def section_spec(self):
+        """The cable's cross-section (``cable_sim.mechanics.section.Section``)."""
+        c = self.cable
+        return Section(c.section, c.width, c.height, c.diameter, c.inner_diameter)
 
     @property
     def has_robot(self):

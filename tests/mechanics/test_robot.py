@@ -129,8 +129,8 @@ def _strain_history(scene, overrides=()):
     rec = {}
 
     def setup(sim):
-        rec["p"] = PointRecorder(sim.cable, default_points(sim.cable.n_elements,
-                                                           sim.cable.element.height))
+        chains = [(sh.length, sh.elements) for sh in sim.cable.shapes]
+        rec["p"] = PointRecorder(sim.cable, default_points(chains, sim.cable.element.section))
         return [rec["p"]]
     summary, _, _ = simulate(scene, setup=setup)
     return summary, np.array(rec["p"].t), rec["p"].series("axial_strain")

@@ -23,8 +23,15 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SCENE = REPO_ROOT / "scenes" / "paper_robot.toml"
 OVERRIDES = ["trajectory.repeat=1"]
-POINTS = [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]
+PAPER_POINTS = [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]
 T0 = 1.0
+
+
+def scene_point_names():
+    """The paper scene's points of interest (its Table 3 points, then the default ones)."""
+    from cable_sim.runs.life import scene_points
+    from cable_sim.scene import load_scene
+    return [p.name for p in scene_points(load_scene(REPO_ROOT / "scenes" / "paper_robot.toml"))]
 
 
 # ---------------------------------------------------------------------------
@@ -51,6 +58,7 @@ def test_point_array_is_labelled_one_value_per_point():
     the padding at the front; here one dimension of P points."""
     from ros_node.messages import point_array, point_names
 
+    POINTS = PAPER_POINTS
     msg = point_array(np.arange(6.0) * 1e-3, POINTS)
     (dim,) = msg.layout.dim
     assert (dim.label, dim.size, dim.stride) == (",".join(POINTS), 6, 6)
@@ -351,7 +359,7 @@ def test_bad_input_is_survived_explained_and_counted(make_node, capfd, case):
     msgs = node.publish_outputs()  # still publishing, the newest state
     stamp = msgs["markers"].markers[0].header.stamp
     assert stamp.sec + stamp.nanosec * 1e-9 == pytest.approx(T0 + t_last, abs=1e-9)
-    assert np.all(np.isfinite(msgs["strain"].data)) and len(msgs["damage"].data) == 6
+    assert np.all(np.isfinite(msgs["strain"].data)) and len(msgs["damage"].data) == len(scene_point_names())
 
     err = capfd.readouterr().err
     said = [line for line in err.splitlines() if reason in line]
@@ -414,8 +422,8 @@ def test_outputs_and_diagnostics_reach_a_subscriber(make_node, ros_node, spin_un
         spin_node.set()
         th.join(5)
         executor.shutdown()
-    assert point_names(got["strain"][-1]) == POINTS
-    assert len(got["damage_rate"][-1].data) == 6
+    assert point_names(got["strain"][-1]) == scene_point_names()
+    assert len(got["damage_rate"][-1].data) == len(scene_point_names())
     names = {s.name for s in got["diag"][-1].status}
     assert names == {"cable_sim: fatigue", "cable_sim: solver", "cable_sim: planned trajectory"}
     assert node.live.health.rejected["gap"] == 1
@@ -446,8 +454,8 @@ def test_lookahead_life_equals_run_job_and_bad_trajectories_are_reported(make_no
     out = node.run_lookahead(_trajectory_msg(["shoulder"], t, pos))
     ref = run_job(load_scene(SCENE, OVERRIDES + ["solver.error_estimate=none"]),
                   trajectory_samples=(np.array(t), ["joint_1"], np.array(pos), None))
-    assert point_names(out) == POINTS
-    expected = [ref.summary["life_repeats"][p]["goodman"] for p in POINTS]
+    assert point_names(out) == scene_point_names()
+    expected = [ref.summary["life_repeats"][p]["goodman"] for p in scene_point_names()]
     # the same samples up to the message's integer nanoseconds: equal to rounding
     np.testing.assert_allclose(out.data, expected, rtol=1e-9)
     status = next(s for s in node.diagnostics_message().status if s.name == LOOKAHEAD_STATUS)

@@ -126,8 +126,11 @@ def test_live_damage_and_strain_match_the_offline_job_and_the_bag_holds_everythi
     labels = point_names(final)
     method = scene.fatigue.methods[0]
     expected = np.array([ref.summary["damage_per_repeat"][p][method] for p in labels])
-    np.testing.assert_allclose(final.data, expected, rtol=DAMAGE_RTOL)
-    assert labels == [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]
+    # relative to each point's damage, and to the largest for points that see almost none
+    np.testing.assert_allclose(final.data, expected, rtol=DAMAGE_RTOL,
+                               atol=DAMAGE_RTOL * 1e-6 * expected.max())
+    from cable_sim.runs.life import scene_points
+    assert labels == [p.name for p in scene_points(scene)]
 
     # the bag: every input the player sent, every output the subscriber received
     store = get_typestore(Stores.ROS2_JAZZY)

@@ -86,10 +86,12 @@ def test_life_does_not_depend_on_the_repeat_count(paper_life):
 
 
 def test_scene_points_are_validated(tmp_path):
-    """A point on a missing element is a SceneError naming the point."""
-    with pytest.raises(SceneError, match=r"points\[0\]\.element = 9"):
-        from cable_sim.runs.life import scene_points
-        scene_points(load_scene(PAPER, ["points=[{name='p', element=9}]"]))
+    """A point beyond the cable's end, or with both an angle and offsets, is a SceneError
+    naming the point, at load."""
+    with pytest.raises(SceneError, match=r"points\[0\]\.s = 0.5 m is beyond the end"):
+        load_scene(PAPER, ["points=[{name='p', s=0.5}]"])
+    with pytest.raises(SceneError, match=r"points\[0\] \(p\): give angle or y and z"):
+        load_scene(PAPER, ["points=[{name='p', s=0.1, angle=1.0, y=0.0}]"])
 
 
 def _cli(*args):

@@ -70,7 +70,7 @@ def test_cli_run_json_and_out(tmp_path):
     assert json.loads((out / "summary.json").read_text())["steps"] == 50
     rows = list(csv.reader((out / "history.csv").open()))
     assert rows[0][:4] == ["t", "tip_x", "tip_y", "tip_z"]
-    assert "abs_max_principal:elem1_top" in rows[0]
+    assert "abs_max_principal:s0mm_top" in rows[0]
     assert len(rows) == 1 + 51
     assert [float(x) for x in rows[-1][1:4]] == pytest.approx(s["tip_position_m"], abs=1e-9)
 

@@ -84,18 +84,13 @@ def test_static_failure_is_a_clear_error():
         solve_static(md, max_iter=8)
 
 
-def test_position_and_axis_clamp_fixes_the_tangent_but_lets_the_section_shear():
-    """The position + axial-direction clamp (meant for gradient-deficient cable elements)
-    keeps r_x along the clamp's axis exactly; with the fully parameterized element the
-    section gradients stay free, so the section can shear at the support and the cable
-    sags more than under the full 12-coordinate clamp (reference: the full clamp's
-    deflection, itself within 1 % of q L^4 / (8 E I))."""
-    w_ref = RHO * W * H * G_ACC * L**4 / (8 * E * I_BEND)
-    full = -solve_static(cantilever(8, gravity=[0, 0, -G_ACC])[1]).q[8 * 12 + 2]
-    cab, md = cantilever(8, gravity=[0, 0, -G_ACC], mode="position_axis")
-    res = solve_static(md)
-    w = -res.q[cab.n - 10]
-    print(f"\nposition_axis {w / w_ref:.4f}, full {full / w_ref:.4f} of q L^4 / (8 E I)")
-    assert md.m == 5
-    assert np.max(np.abs(np.cross(res.q[3:6], [1.0, 0.0, 0.0]))) < 1e-12
-    assert full < w < 1.5 * full
+def test_position_and_axis_clamp_of_a_sectioned_element_is_a_scene_error(tmp_path):
+    """The position + axial-direction clamp holds r and r_x's direction; with ancf3243 the
+    section gradients stay free to shear and twist at the support: a mechanism with no
+    static equilibrium (a solve stalls or wanders on round-off), so the scene is refused
+    at load with the reason."""
+    from cable_sim.scene import SceneError, load_scene
+    from pathlib import Path
+    swing = Path(__file__).resolve().parents[2] / "scenes" / "cantilever_gravity.toml"
+    with pytest.raises(SceneError, match="mechanism"):
+        load_scene(swing, ["clamp.mode=\"position_axis\""])

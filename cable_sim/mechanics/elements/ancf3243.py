@@ -17,12 +17,14 @@ time (the precomputation of Garcia-Vallejo et al. 2004, the paper's ref. [5]):
     K     = 2 S_hat (x) I3 + 4 X^T C X      (24 x 24)
 
 Quadrature (stated per integrand, straight reference element):
-* strain energy / internal force: ``G = dN J0^-1`` is quadratic in xi and linear in the
-  section coordinates, so the energy integrand ``G G G G`` has degree 8 in xi and 4 in each
-  section coordinate: 5 Gauss points along the axis and 3 x 3 in the section are exact.
-* mass matrix and gravity: ``N N^T`` has degree 6 in xi and 2 in each section coordinate:
-  4 x 2 x 2 would do, 5 x 3 x 3 is used so curved references (where ``det J0`` varies) get
-  the same rule as the stiffness.
+* strain energy / internal force: ``G = dN J0^-1`` is quadratic in xi and affine in the
+  section coordinates, so the energy integrand ``G G G G`` has degree 8 in xi and total
+  degree 4 in (y, z): 5 Gauss points along the axis and ``section.quadrature(4)`` (3 x 3
+  Gauss on a rectangle; 3 radii x 5 angles on a disk or annulus) are exact.
+* mass matrix and gravity: ``N N^T det J0`` has degree 6 in xi (up to 10 on a curved
+  reference, where ``det J0`` varies: the 5-point rule's error there goes with the reference
+  curvature times the element length) and total degree 2 (3 curved) in (y, z); the
+  stiffness rule is used.
 * Poisson part under ``integration = "poisson_split"``: 5 points on the beam axis only
   (one point in the section), the remedy of Chrono's ChElementBeamANCF_3243
   (Gerstmayr & Shabana; Nachbagauer et al. 2011): the elasticity matrix is split into a
@@ -42,33 +44,32 @@ import numpy as np
 
 from cable_sim.mechanics.elements.base import ForceKernel
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
-from cable_sim.mechanics.quadrature import tensor_rule
+from cable_sim.mechanics.quadrature import gauss_unit
 
 try:
     from cable_sim.mechanics.elements import _ancf3243_numba as _nb
 except ImportError:  # numba missing: the numpy path (the tested reference) is used
     _nb = None
 
-#: Gauss points along the axis and across the section; see the module docstring.
-N_AXIAL, N_CROSS = 5, 3
+#: Gauss points along the axis and the section rule's degree; see the module docstring.
+N_AXIAL, SECTION_DEGREE = 5, 4
 
 
-def shape_functions(xi, s, t, length, width, height):
+def shape_functions(xi, y, z, length):
     """Shape functions and their derivatives in element coordinates (x, y, z).
 
     Parameters
     ----------
-    xi, s, t : ndarray, shape (n,)
-        xi in [0, 1] along the axis; s, t in [-1/2, 1/2] across width (y) and height (z).
+    xi, y, z : ndarray, shape (n,)
+        xi in [0, 1] along the axis; y, z section offsets (width and height directions), m.
 
     Returns
     -------
     N : ndarray, shape (n, 8)
     dN : ndarray, shape (n, 8, 3)
-        ``dN[:, I, k] = dN_I / dx_k`` with ``(x, y, z) = (length xi, width s, height t)``.
+        ``dN[:, I, k] = dN_I / dx_k`` with ``x = length xi``.
     """
     l = length
-    y, z = width * s, height * t
     xi2, xi3 = xi * xi, xi * xi * xi
     zero = np.zeros_like(xi)
     N = np.stack([1 - 3 * xi2 + 2 * xi3, l * (xi - 2 * xi2 + xi3), y * (1 - xi), z * (1 - xi),
@@ -112,8 +113,8 @@ class ANCF3243:
         cables are several chains, with no element across a break.
     lengths : ndarray, shape (n_elements,)
         Element lengths along the reference axis, m.
-    section : cable_sim.mechanics.material.Section
-        A rectangle, ``width`` along the local y and ``height`` along z, m.
+    section : cable_sim.mechanics.section.Section
+        Rectangle, circle or annulus; integrated with its exact rule.
     material : cable_sim.mechanics.material.Material
     damping : float
         Kelvin-Voigt retardation time ``tau``, s.
@@ -152,7 +153,6 @@ class ANCF3243:
         self.coords_per_node = 12
         self.n = 12 * self.n_nodes
         self.section, self.material = section, material
-        self.width, self.height = float(section.width), float(section.height)
         self.density = float(material.density)
         self.E, self.G = float(material.youngs_modulus), float(material.shear_modulus)
         integration = "poisson_split" if integration == "default" else integration
@@ -163,10 +163,11 @@ class ANCF3243:
         X0 = self.element_vectors(self.ref_nodes.reshape(-1))
         D0, Dv = elasticity_tensors(material)
         if integration == "full":
-            C, self.mass, self.unit_load = self._integrate(X0, D0 + Dv, N_AXIAL, N_CROSS, True)
+            C, self.mass, self.unit_load = self._integrate(X0, D0 + Dv, N_AXIAL, SECTION_DEGREE,
+                                                           True)
         elif integration == "poisson_split":
-            C, self.mass, self.unit_load = self._integrate(X0, D0, N_AXIAL, N_CROSS, True)
-            C = C + self._integrate(X0, Dv, N_AXIAL, 0, False)[0]
+            C, self.mass, self.unit_load = self._integrate(X0, D0, N_AXIAL, SECTION_DEGREE, True)
+            C = C + self._integrate(X0, Dv, N_AXIAL, None, False)[0]
         else:
             raise ValueError(f"unknown integration scheme {integration!r}")
         ne = self.n_elements
@@ -184,16 +185,23 @@ class ANCF3243:
                                    *_nb.kernel_arrays(self._Cs, self._S0, self.first)))
 
     # --- precomputation -------------------------------------------------------------
-    def _integrate(self, X0, D, n_axial, n_cross, with_mass):
-        """Constant tensors by Gauss quadrature over every element at once."""
-        pts, w = tensor_rule(n_axial, n_cross)
+    def _integrate(self, X0, D, n_axial, degree, with_mass):
+        """Constant tensors by Gauss quadrature over every element at once; ``degree`` of
+        the section rule, or None for the beam axis alone (the centroid carrying the area,
+        exact to degree 1: every section here is centrally symmetric)."""
+        xa, wa = gauss_unit(n_axial)
+        if degree is None:
+            ys, zs, ws = np.zeros(1), np.zeros(1), np.full(1, float(self.section.area))
+        else:
+            ys, zs, ws = self.section.quadrature(degree)
+        w = np.repeat(wa, len(ws)) * np.tile(ws, n_axial)           # (ng,), m^2
         ne, ng = self.n_elements, len(w)
         l = self.lengths[:, None]
-        xi = np.broadcast_to(pts[:, 0], (ne, ng)).ravel()
-        s = np.broadcast_to(pts[:, 1], (ne, ng)).ravel()
-        t = np.broadcast_to(pts[:, 2], (ne, ng)).ravel()
+        xi = np.broadcast_to(np.repeat(xa, len(ws)), (ne, ng)).ravel()
+        y = np.broadcast_to(np.tile(ys, n_axial), (ne, ng)).ravel()
+        z = np.broadcast_to(np.tile(zs, n_axial), (ne, ng)).ravel()
         lrep = np.broadcast_to(l, (ne, ng)).ravel()
-        N, dN = shape_functions(xi, s, t, lrep, self.width, self.height)
+        N, dN = shape_functions(xi, y, z, lrep)
         N, dN = N.reshape(ne, ng, 8), dN.reshape(ne, ng, 8, 3)
         J0 = np.einsum("eia,egik->egak", X0, dN)          # d r0 / d(x, y, z), (ne, ng, 3, 3)
         detJ = np.linalg.det(J0)
@@ -201,7 +209,7 @@ class ANCF3243:
             raise ValueError("reference configuration is inverted or degenerate "
                              "(det of the reference gradient <= 0)")
         G = self._local_gradients(dN, J0)                   # (ne, ng, 8, 3)
-        W = w[None, :] * detJ * (l * self.width * self.height)  # dV weights, (ne, ng)
+        W = w[None, :] * detJ * l                            # dV weights, (ne, ng)
         Y = np.einsum("egik,egjl->egijkl", G, G).reshape(ne, ng, 64, 9)
         H = Y @ D.reshape(9, 9)
         C = 0.25 * np.einsum("eg,egap,egbp->eab", W, Y, H)
@@ -345,8 +353,8 @@ class ANCF3243:
         """``G = dN R^-1`` at given points (constant in time), shape (n, 8, 3)."""
         element = np.asarray(element, int)
         l = self.lengths[element]
-        N, dN = shape_functions(np.asarray(xi, float), np.asarray(y, float) / self.width,
-                                np.asarray(z, float) / self.height, l, self.width, self.height)
+        N, dN = shape_functions(np.asarray(xi, float), np.asarray(y, float),
+                                np.asarray(z, float), l)
         X0 = self.element_vectors(self.ref_nodes.reshape(-1))[element]
         J0 = np.einsum("nia,nik->nak", X0, dN)
         return self._local_gradients(dN, J0)
@@ -368,7 +376,7 @@ class ANCF3243:
         element = np.asarray(element, int)
         xi = np.asarray(xi, float)
         zero = np.zeros_like(xi)
-        _, dN = shape_functions(xi, zero, zero, self.lengths[element], self.width, self.height)
+        _, dN = shape_functions(xi, zero, zero, self.lengths[element])
         F = np.einsum("nia,nik->nak", X[element], dN)      # columns r_x, r_y, r_z
         t = F[:, :, 0] / np.linalg.norm(F[:, :, 0], axis=1, keepdims=True)
         w = F[:, :, 1] - np.einsum("na,na->n", F[:, :, 1], t)[:, None] * t
@@ -381,7 +389,6 @@ class ANCF3243:
         xi = np.asarray(xi, float)
         y = np.broadcast_to(np.asarray(y, float), xi.shape)
         z = np.broadcast_to(np.asarray(z, float), xi.shape)
-        N, _ = shape_functions(xi, y / self.width, z / self.height, self.lengths[element],
-                               self.width, self.height)
+        N, _ = shape_functions(xi, y, z, self.lengths[element])
         return np.einsum("ni,nia->na", N, X[element])
 
