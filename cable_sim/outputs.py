@@ -1,40 +1,115 @@
-"""Observers that record what a run shows (shape, points, robot) and the files they write.
+"""Observers that record what a run shows (shape, fields, points, robot) and ``frames.npz``.
 
-``frames.npz`` (read by ``viz``): ``t`` (n,), ``cable`` (n, k, 3) centre-line points,
-``nodes`` (n, nn, 3), ``counted`` (n, k - 1) the counted quantity per centre-line segment
-(the larger-magnitude of the top and bottom surface at the segment's middle), ``poi_names``
-(P,), ``poi_positions`` (n, P, 3), ``link_names`` (L,), ``links`` (n, L, 2, 3), ``events_t``
-and ``events_text``, ``quantity``.  World frame, SI units.
+``frames.npz`` is the contract with ``viz`` (the replay). World frame, SI units; ``n``
+frames, a centre line of ``k`` points (``k - 1`` segments), ``nn`` nodes, ``P`` points of
+interest, ``L`` links, ``V`` link visuals, ``J`` cable attachments, ``E`` events.
+
+Version 1 (a file without ``version``):
+
+``t`` (n,), ``cable`` (n, k, 3) centre-line points, ``nodes`` (n, nn, 3), ``counted``
+(n, k - 1) the counted quantity per centre-line segment (the larger-magnitude of the top and
+bottom surface at the segment's middle), ``poi_names`` (P,), ``poi_positions`` (n, P, 3),
+``link_names`` (L,), ``links`` (n, L, 2, 3) each link's drawn segment, ``events_t`` (E,)
+and ``events_text`` (E,), ``quantity`` () its name.
+
+Version 2 adds (every version-1 key keeps its meaning):
+
+``version`` () int
+    2.
+``scene_name``, ``scene_description`` () str
+    The scene file's stem (``paper_robot``) and its ``scene.description``.
+``section_shape`` () str, ``section_size`` (2,)
+    ``"rectangle"`` and its ``(width, height)``, m (the ANCF element's section).
+``segment_gap`` (k - 1,) bool
+    True for a segment that joins the end of one cable chain to the start of the next
+    (``[[cables]]``): not cable, not drawn; its fields are NaN.  The centre line holds 8
+    points an element and every chain's end point.
+``strain`` (n, k - 1)
+    Axial Green-Lagrange strain at the segment's middle, the larger-magnitude of the top
+    and bottom surface (z = +-h/2), 1.  (``counted`` is the stress-like field.)
+``damage`` (n, k - 1)
+    Palmgren-Miner damage accumulated since the first frame, for ``damage_method`` (the
+    scene's first mean-stress method): the top and bottom surface of each segment middle
+    counted separately (streaming rainflow, residue as half cycles:
+    ``cable_sim.life.cumulative_damage``) over the frames' own samples (every stride-th
+    output step), the larger of the two.
+``damage_rate`` (n, k - 1)
+    ``damage / (t - t[0])``, 1/s: the mean rate since the first frame (0 there).
+``damage_method`` () str
+    The mean-stress method of ``damage`` (``"goodman"``).
+``poi_axis`` (n, P, 3), ``poi_segment`` (P,) int
+    The centre-line point at each point of interest's (element, xi), and the index of the
+    segment that holds it.
+``poi_counted`` (n, P), ``poi_damage`` (n, P)
+    The counted quantity and the accumulated damage (as ``damage``) at the points.
+``critical_point`` () str
+    The shortest-life point when the writer knows it (``save(critical_point=...)``), else
+    the point with the largest ``poi_damage`` at the last frame.
+``link_poses`` (n, L, 4, 4)
+    World pose of every link frame.
+``visual_link`` (V,) int, ``visual_kind`` (V,) str, ``visual_origin`` (V, 4, 4),
+``visual_size`` (V, 3), ``visual_mesh`` (V,) str, ``visual_color`` (V, 4)
+    The links' drawn shapes, each in its link's frame (``visual_link`` indexes
+    ``link_names``): the URDF ``<visual>`` elements (``cable_sim.visuals``: kinds ``mesh``,
+    ``box``, ``cylinder``, ``sphere``; ``visual_size`` is the mesh scale, box edge
+    lengths, cylinder ``(radius, length, 0)``, sphere ``(radius, 0, 0)``; ``visual_mesh``
+    the absolute path, or the name as written when the file was not found; ``visual_color``
+    RGBA in [0, 1], NaN when not given), and kind ``segment`` (``visual_size`` the end
+    point, from the origin) for a link with no visual: its ``draw_to``, or the mean of its
+    children's joint origins.
+``reaction_names`` (J,), ``reaction_force`` (n, J, 3), ``reaction_torque`` (n, J, 3)
+    The force (N) and torque about the node (N m) each cable attachment (clamp, bracket)
+    applies to its cable node, world frame.
 """
+
+from pathlib import Path
 
 import numpy as np
 
+from cable_sim.joints import Anchor, NodeClamp, reaction
 from cable_sim.strain import Point, PointRecorder
 
 PER_ELEMENT = 8
+FRAMES_VERSION = 2
 
 
 class FrameRecorder:
-    """Observer: geometry for replay, every ``stride``-th call."""
+    """Observer: geometry and fields for replay, every ``stride``-th call."""
 
     def __init__(self, sim, points, quantity, stride=1):
         self.sim, self.quantity, self.stride = sim, quantity, max(1, int(stride))
         cab = sim.cable
-        ne, h = cab.n_elements, cab.element.height
+        h = cab.element.height
+        self._e, self._xi, self.segment_gap, seg_of = _centreline_layout(cab)
         mids = []
-        for e in range(ne):
+        for e in range(cab.n_elements):
             for k in range(PER_ELEMENT):
                 xi = (k + 0.5) / PER_ELEMENT
                 mids += [Point(f"s{e}_{k}t", e, xi, 0.0, h / 2), Point(f"s{e}_{k}b", e, xi, 0.0, -h / 2)]
-        self._seg = PointRecorder(cab, mids)
         self.points = list(points)
-        self._poi_e = np.array([p.element for p in self.points], int)
-        self._poi_xi = np.array([p.xi for p in self.points], float)
-        self._poi_y = np.array([p.y for p in self.points], float)
-        self._poi_z = np.array([p.z for p in self.points], float)
+        # one evaluation a frame: the segment middles' surfaces, then the points of interest
+        self._fields = PointRecorder(cab, mids + self.points)
+        self._n_mid = len(mids)
+        self._seg_of = seg_of
+        P = len(self.points)
+        zeros = np.zeros(len(self._e) + 2 * P)
+        # material points whose positions are drawn: centre line, points, points' axis
+        self._pos_e = np.concatenate([self._e] + [[p.element for p in self.points]] * 2).astype(int)
+        self._pos_xi = np.concatenate([self._xi] + [[p.xi for p in self.points]] * 2)
+        self._pos_y, self._pos_z = zeros.copy(), zeros.copy()
+        k = len(self._e)
+        self._pos_y[k: k + P] = [p.y for p in self.points]
+        self._pos_z[k: k + P] = [p.z for p in self.points]
+        self.poi_segment = np.array([seg_of[p.element * PER_ELEMENT + min(int(p.xi * PER_ELEMENT),
+                                                                          PER_ELEMENT - 1)]
+                                     for p in self.points], int)
         self.parts = sim.extras.get("robot")
+        self._ends = _skeleton_ends(self.parts.robot) if self.parts is not None else None
+        self._attachments = _attachments(sim)
         self.calls = 0
-        self.t, self.cable, self.nodes, self.counted, self.poi, self.links = [], [], [], [], [], []
+        self.t, self.cable, self.nodes, self.poi, self.links = [], [], [], [], []
+        self.counted_tb, self.strain_tb, self.poi_counted, self.poi_axis, self.poses = [], [], [], [], []
+        self.forces, self.torques = [], []
         self.events = []
 
     def __call__(self, sim, state):
@@ -43,31 +118,197 @@ class FrameRecorder:
             return
         cab = sim.cable
         q = state.q[: cab.n]
+        el = cab.element
+        X = el.element_vectors(q)
         self.t.append(state.t)
-        self.cable.append(cab.centerline(q, PER_ELEMENT))
+        k, P = len(self._e), len(self.points)
+        pos = el.positions_at(X, self._pos_e, self._pos_xi, self._pos_y, self._pos_z)
+        self.cable.append(pos[:k])
+        self.poi.append(pos[k: k + P])
+        self.poi_axis.append(pos[k + P:])
         self.nodes.append(cab.node_positions(q).copy())
-        _, _, qty = self._seg.evaluate(state.q)
-        v = qty[self.quantity].reshape(-1, 2)
-        self.counted.append(np.where(np.abs(v[:, 0]) >= np.abs(v[:, 1]), v[:, 0], v[:, 1]))
-        X = cab.element.element_vectors(q)
-        self.poi.append(cab.element.positions_at(X, self._poi_e, self._poi_xi, self._poi_y,
-                                                 self._poi_z))
+        _, _, qty = self._fields.evaluate(state.q)
+        m = self._n_mid
+        self.counted_tb.append(qty[self.quantity][:m].reshape(-1, 2))
+        self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))
+        self.poi_counted.append(qty[self.quantity][m:])
         if self.parts is not None:
-            self.links.append(self.parts.link_segments(state.q, state.t))
+            poses = self.parts.link_poses(state.q, state.t)
+            self.poses.append(poses)
+            p = poses[:, :3, 3]
+            self.links.append(np.stack([p, p + np.einsum("lij,lj->li", poses[:, :3, :3], self._ends)], 1))
+        F, tau = [], []
+        for con, rows, node in self._attachments:
+            f, m = reaction(con, state.q, state.t, state.lam[rows], Anchor.of_node(node),
+                            state.q[node: node + 3])
+            F.append(f)
+            tau.append(m)
+        self.forces.append(np.reshape(F, (-1, 3)))
+        self.torques.append(np.reshape(tau, (-1, 3)))
 
     def event(self, t, text):
         """Record a warning or solver event for the replay's log."""
         self.events.append((float(t), str(text)))
 
-    def save(self, path):
-        """Write ``frames.npz``."""
-        names = self.parts.robot.order if self.parts is not None else []
-        links = (np.array(self.links) if self.links
-                 else np.zeros((len(self.t), 0, 2, 3)))
-        np.savez_compressed(
-            path, t=np.array(self.t), cable=np.array(self.cable), nodes=np.array(self.nodes),
-            counted=np.array(self.counted), poi_names=np.array([p.name for p in self.points]),
-            poi_positions=np.array(self.poi), link_names=np.array(list(names), dtype=str),
-            links=links, events_t=np.array([e[0] for e in self.events], float),
+    def save(self, path, critical_point=None):
+        """Write ``frames.npz`` (version 2, see the module docstring).
+
+        ``critical_point`` is the shortest-life point (``summary["critical_point"]``); without
+        it, the point with the largest accumulated damage at the last frame is written.
+        """
+        scene = self.sim.scene
+        n = len(self.t)
+        t = np.array(self.t, float)
+        names = list(self.parts.robot.order) if self.parts is not None else []
+        gap = self.segment_gap
+        counted = _per_segment(_larger_magnitude(np.array(self.counted_tb)), self._seg_of, gap)
+        strain = _per_segment(_larger_magnitude(np.array(self.strain_tb)), self._seg_of, gap)
+        arrays = dict(
+            version=np.array(FRAMES_VERSION), t=t, cable=np.array(self.cable),
+            nodes=np.array(self.nodes), counted=counted, strain=strain, segment_gap=gap,
+            poi_names=np.array([p.name for p in self.points], dtype=str),
+            poi_positions=np.array(self.poi).reshape(n, -1, 3),
+            poi_axis=np.array(self.poi_axis).reshape(n, -1, 3), poi_segment=self.poi_segment,
+            link_names=np.array(names, dtype=str),
+            links=np.array(self.links) if self.links else np.zeros((n, 0, 2, 3)),
+            link_poses=np.array(self.poses) if self.poses else np.zeros((n, 0, 4, 4)),
+            events_t=np.array([e[0] for e in self.events], float),
             events_text=np.array([e[1] for e in self.events], dtype=str),
-            quantity=np.array(self.quantity))
+            quantity=np.array(self.quantity),
+            scene_name=np.array(Path(scene["_path"]).stem),
+            scene_description=np.array(scene["scene"]["description"]),
+            section_shape=np.array("rectangle"),
+            section_size=np.array([self.sim.cable.element.width, self.sim.cable.element.height]),
+            reaction_names=np.array([c.name for c, _, _ in self._attachments], dtype=str),
+            reaction_force=np.array(self.forces).reshape(n, -1, 3),
+            reaction_torque=np.array(self.torques).reshape(n, -1, 3),
+        )
+        arrays.update(_visual_arrays(scene, self.parts, self._ends))
+        poi_counted = np.array(self.poi_counted).reshape(n, len(self.points))
+        arrays["poi_counted"] = poi_counted
+        damage = _damage(scene, t, np.array(self.counted_tb), poi_counted)
+        if damage is not None:
+            seg_damage, poi_damage, method = damage
+            arrays["damage"] = _per_segment(seg_damage, self._seg_of, gap)
+            elapsed = (t - t[0])[:, None] if n else np.zeros((0, 1))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                arrays["damage_rate"] = np.where(elapsed > 0, arrays["damage"] / np.where(
+                    elapsed > 0, elapsed, 1.0), 0.0)
+            arrays["poi_damage"] = poi_damage
+            arrays["damage_method"] = np.array(method)
+            if critical_point is None and self.points and n:
+                critical_point = self.points[int(np.argmax(poi_damage[-1]))].name
+        arrays["critical_point"] = np.array(critical_point or "")
+        np.savez_compressed(path, **arrays)
+
+
+def _centreline_layout(cab):
+    """Element and xi of every centre-line point, the gap flags, and element segment -> index.
+
+    8 points an element, then the chain's end point; a chain's end joins the next chain's
+    start by a gap segment.  Returns ``(e (k,), xi (k,), gap (k - 1,), seg_of (ne * 8,))``
+    where ``seg_of`` gives the centre-line segment each element segment starts.
+    """
+    e_list, xi_list, chain, seg_of = [], [], [], []
+    first_element = 0
+    for c, (_, nodes) in enumerate(cab.chains):
+        count = nodes - 1
+        for e in range(first_element, first_element + count):
+            for k in range(PER_ELEMENT):
+                seg_of.append(len(e_list))
+                e_list.append(e)
+                xi_list.append(k / PER_ELEMENT)
+                chain.append(c)
+        e_list.append(first_element + count - 1)
+        xi_list.append(1.0)
+        chain.append(c)
+        first_element += count
+    chain = np.array(chain)
+    return np.array(e_list, int), np.array(xi_list), chain[1:] != chain[:-1], np.array(seg_of, int)
+
+
+def _larger_magnitude(tb):
+    """Of ``(..., 2)`` top/bottom values, the one of larger magnitude, shape ``(...)``."""
+    return np.where(np.abs(tb[..., 0]) >= np.abs(tb[..., 1]), tb[..., 0], tb[..., 1])
+
+
+def _per_segment(values, seg_of, gap):
+    """Element-segment values ``(n, ne * 8)`` on the centre line's segments ``(n, k - 1)``."""
+    out = np.full((values.shape[0], gap.size), np.nan)
+    out[:, seg_of] = values
+    return out
+
+
+def _damage(scene, t, counted_tb, poi_counted):
+    """Accumulated damage per element segment (larger of top and bottom) and per point.
+
+    None when the scene's fatigue settings give no curve (e.g. an incomplete strain-life
+    curve in a ``run`` that never asked for a life).
+    """
+    from cable_sim.life import check_methods, cumulative_damage
+    from cable_sim.scene import SceneError
+    fat = scene["fatigue"]
+    n = len(t)
+    if n == 0:
+        return None
+    try:
+        method = check_methods(fat, scene["_path"])[0]
+        # a colour needs no more than 250 updates over the run (the history's columns have 1000)
+        seg = cumulative_damage(t, counted_tb.reshape(n, -1), fat, max_updates=250,
+                                source=scene["_path"])
+        poi = (cumulative_damage(t, poi_counted, fat, max_updates=250, source=scene["_path"])
+               if poi_counted.shape[1] else poi_counted.copy())
+    except SceneError:
+        return None
+    return seg.reshape(n, -1, 2).max(axis=2), poi, method
+
+
+def _skeleton_ends(robot):
+    """Each link's drawn segment end in its own frame: ``draw_to``, else its children's mean."""
+    ends = []
+    for name in robot.order:
+        ln = robot.links[name]
+        if ln.length_hint is not None and np.any(ln.length_hint):
+            ends.append(np.asarray(ln.length_hint, float))
+            continue
+        kids = [robot.links[c].origin for c in robot.children(name)]
+        ends.append(np.mean(kids, axis=0) if kids else np.zeros(3))
+    return np.array(ends).reshape(-1, 3)
+
+
+def _visual_arrays(scene, parts, ends):
+    """The ``visual_*`` arrays: URDF visuals, and a segment for every link without one."""
+    visuals = []  # (link index, kind, origin, size, mesh, colour)
+    if parts is not None:
+        order = list(parts.robot.order)
+        if scene["robot"]["urdf"]:
+            from cable_sim.visuals import read_visuals
+            urdf = Path(scene["_path"]).parent / scene["robot"]["urdf"]
+            for v in read_visuals(urdf).visuals:
+                if v.link in order:
+                    visuals.append((order.index(v.link), v.kind, v.origin, v.size, v.mesh, v.color))
+        drawn = {v[0] for v in visuals}
+        for i, end in enumerate(ends):
+            if i not in drawn and np.any(end):
+                visuals.append((i, "segment", np.eye(4), end, "", np.full(4, np.nan)))
+    return dict(
+        visual_link=np.array([v[0] for v in visuals], int),
+        visual_kind=np.array([v[1] for v in visuals], dtype=str),
+        visual_origin=np.array([v[2] for v in visuals], float).reshape(-1, 4, 4),
+        visual_size=np.array([v[3] for v in visuals], float).reshape(-1, 3),
+        visual_mesh=np.array([v[4] for v in visuals], dtype=str),
+        visual_color=np.array([v[5] for v in visuals], float).reshape(-1, 4),
+    )
+
+
+def _attachments(sim):
+    """``(constraint, its multiplier rows, node offset)`` of every cable-node attachment."""
+    out, r = [], 0
+    for c in sim.model.constraints:
+        node = getattr(c, "attach_node", None)
+        if node is None and isinstance(c, NodeClamp):
+            node = int(c.cols[0])
+        if node is not None:
+            out.append((c, slice(r, r + c.m), int(node)))
+        r += c.m
+    return out

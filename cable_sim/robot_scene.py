@@ -211,22 +211,28 @@ class RobotParts:
                              f"{', '.join(self.robot.order)})")
         return self.anchors[link]
 
-    def link_segments(self, q, t):
-        """World start/end points of every link's drawn segment, shape (L, 2, 3)."""
+    def link_poses(self, q, t):
+        """World pose of every link frame, shape (L, 4, 4), in ``robot.order``.
+
+        Prescribed links from the kinematics, rigid bodies from their coordinates ``q``.
+        """
         states = self.kin(t)
-        segs = []
-        for name in self.robot.order:
-            ln = self.robot.links[name]
+        poses = np.tile(np.eye(4), (len(self.robot.order), 1, 1))
+        for i, name in enumerate(self.robot.order):
             a = self.anchors[name]
             if a.kind == "frame":
-                st = states[name]
-                p, R = st.p, st.R
+                poses[i, :3, :3], poses[i, :3, 3] = states[name].R, states[name].p
             else:
-                R = a.rotation(q, t)
-                p = a.position(q, t)
-            end = ln.length_hint if ln.length_hint is not None else np.zeros(3)
-            segs.append([p, p + R @ end])
-        return np.array(segs)
+                poses[i, :3, :3], poses[i, :3, 3] = a.rotation(q, t), a.position(q, t)
+        return poses
+
+    def link_segments(self, q, t):
+        """World start/end points of every link's drawn segment, shape (L, 2, 3)."""
+        poses = self.link_poses(q, t)
+        ends = np.array([self.robot.links[n].length_hint if self.robot.links[n].length_hint
+                         is not None else np.zeros(3) for n in self.robot.order]).reshape(-1, 3)
+        p = poses[:, :3, 3]
+        return np.stack([p, p + np.einsum("lij,lj->li", poses[:, :3, :3], ends)], axis=1)
 
 
 def attach_constraints(scene, parts, cable, q0):
