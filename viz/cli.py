@@ -70,6 +70,20 @@ def add_view_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentPars
         default="auto",
         help="what the source is (default: detected from the files it holds)",
     )
+    parser.add_argument(
+        "--color-by",
+        choices=("damage", "damage_rate", "stress", "strain", "markers"),
+        default=None,
+        help="field that colours the cable, on a fixed scale (default: damage when the source has it; "
+        "markers: a bag's own marker colours)",
+    )
+    parser.add_argument(
+        "--label",
+        action="append",
+        default=[],
+        metavar="POINT",
+        help="also name this point of interest in the 3-D view (repeatable; the critical point is always named)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     return parser
 
@@ -111,7 +125,7 @@ def run_view(args: argparse.Namespace, parser: argparse.ArgumentParser | None = 
     from viz.convert import convert  # the Rerun SDK is loaded only now
 
     try:
-        result = convert(args.source, output, kind)
+        result = convert(args.source, output, kind, color_by=args.color_by, labels=args.label)
     except (OSError, ValueError) as exc:
         print(f"cable-sim view: error: {exc}", file=sys.stderr)
         return 1
@@ -121,7 +135,10 @@ def run_view(args: argparse.Namespace, parser: argparse.ArgumentParser | None = 
         span = result.time_range
         when = f"sim_time {span[0]:g} to {span[1]:g} s" if span else "no timed data"
         groups = ", ".join(result.plot_groups) or "none"
-        print(f"wrote {output} ({kind}: {result.frames} frames, {when}, plots: {groups})")
+        colour = f", colour: {result.color_by}" if result.color_by else ""
+        print(f"wrote {output} ({kind} {result.name!r}: {result.frames} frames, {when}, plots: {groups}{colour})")
+        for note in result.notes:
+            print(f"note: {note}")
         print(f"open it with: rerun {output}")
     return 0
 

@@ -5,24 +5,27 @@ started. Open the result with ``rerun run.rrd`` (see the README). The file is
 written beside its final name and renamed when complete, so a failed
 conversion never leaves a truncated ``.rrd`` behind.
 
-Entity tree (all on the ``sim_time`` timeline, a duration in seconds):
+Entity tree (on the ``sim_time`` timeline, a duration in seconds; a bag's also on
+``log_time``); :mod:`viz.from_run` and :mod:`viz.from_bag` say what each holds:
 
-- ``/world`` (z up), ``/world/base`` axes, ``/world/robot/<link>``,
-  ``/world/cable`` (coloured per segment), ``/world/cable/nodes``,
-  ``/world/poi``;
-- ``/plots/strain/<point>``, ``/plots/damage/<point>`` and other groups;
-- ``/log`` events, ``/summary`` the run's summary (static);
+- ``/world`` (z up), ``/world/base`` the world axes, ``/world/robot/<link>/...`` the
+  robot, ``/world/cable`` the tube coloured by a field, ``/world/cable/nodes``,
+  ``/world/poi``, ``/world/critical/{ring,pointer,label}``, ``/world/labels``;
+- ``/legend/scale`` and ``/legend/critical``: the colour scale;
+- ``/plots/<group>/<series>``;
+- ``/log`` events, ``/summary`` (static);
 
-and a blueprint (3-D view beside the plots) sent with the recording.
+and a blueprint (:mod:`viz.blueprint`) sent with the recording, which is named after the
+scene (a run) or the bag.
 """
 
 from __future__ import annotations
 
 import os
 import uuid
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import rerun as rr
@@ -55,6 +58,12 @@ class Conversion:
         First and last ``sim_time`` in seconds.
     plot_groups : list of str
         The ``/plots/<group>`` subtrees written.
+    name : str
+        The recording's name (the scene's or the bag's).
+    color_by : str or None
+        The field colouring the cable.
+    notes : list of str
+        What could not be drawn as described (also in ``/summary``).
     """
 
     rrd_path: str
@@ -63,6 +72,9 @@ class Conversion:
     frames: int
     time_range: list[float] | None
     plot_groups: list[str]
+    name: str = ""
+    color_by: str | None = None
+    notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """The fields as a JSON-ready dict."""
@@ -100,6 +112,8 @@ def convert_outdir(
     rrd_path: str | os.PathLike,
     *,
     application_id: str = DEFAULT_APPLICATION_ID,
+    color_by: str | None = None,
+    labels: Sequence[str] = (),
 ) -> Conversion:
     """Convert an offline run's output folder into a Rerun recording.
 
@@ -113,6 +127,11 @@ def convert_outdir(
         The ``.rrd`` file to write (replaced if it exists).
     application_id : str, optional
         Rerun application id; the viewer keeps one layout per id.
+    color_by : str, optional
+        The field colouring the cable (``damage``, ``damage_rate``, ``stress``,
+        ``strain``); default ``damage`` when the frames hold it, else ``stress``.
+    labels : sequence of str, optional
+        Points of interest named in the 3-D view besides the critical point.
 
     Returns
     -------
@@ -123,20 +142,23 @@ def convert_outdir(
     FileNotFoundError
         If ``outdir`` is not a run folder.
     ValueError
-        If a file in it is malformed (the message names file and field).
+        If a file in it is malformed (the message names file and field), or ``color_by``
+        or ``labels`` name something the run does not hold.
     """
     run = read_run_folder(outdir)
-    with _recording(rrd_path, application_id, f"run {run.path.name}") as rec:
-        info = log_run(rec, run)
-        title = f"Counted quantity: {info['quantity']}" if info["quantity"] else None
-        rec.send_blueprint(make_blueprint(info["plot_groups"], strain_title=title, bounds=info["bounds"]))
-    return Conversion(str(rrd_path), str(outdir), "run", info["frames"], info["time_range"], info["plot_groups"])
+    with _recording(rrd_path, application_id, run.name) as rec:
+        info = log_run(rec, run, color_by, labels)
+        rec.send_blueprint(make_blueprint(info["main"], info["more"], with_legend=info["scale"] is not None,
+                                          bounds=info["bounds"], hidden_3d=["/world/cable/nodes"]))
+    scale = info["scale"]
+    return Conversion(str(rrd_path), str(outdir), "run", info["frames"], info["time_range"], info["plot_groups"],
+                      run.name, scale.field if scale is not None else None, info["notes"])
 
 
 def write_rrd_from_run(outdir: str | os.PathLike, rrd: str | os.PathLike) -> Conversion:
     """Write the recording of a finished run (``cable-sim life ... --rerun run.rrd``).
 
-    The same as :func:`convert_outdir` with the default application id.
+    The same as :func:`convert_outdir` with the default application id and colours.
     """
     return convert_outdir(outdir, rrd)
 
@@ -146,6 +168,8 @@ def convert_bag(
     rrd_path: str | os.PathLike,
     *,
     application_id: str = DEFAULT_APPLICATION_ID,
+    color_by: str | None = None,
+    labels: Sequence[str] = (),
 ) -> Conversion:
     """Convert a bag recorded by the cable-sim ROS node into a Rerun recording.
 
@@ -157,6 +181,12 @@ def convert_bag(
         The ``.rrd`` file to write (replaced if it exists).
     application_id : str, optional
         Rerun application id.
+    color_by : str, optional
+        The field colouring the cable (``damage``, ``damage_rate``, ``stress``,
+        ``strain``, or ``markers`` for the node's own colours); default ``damage``
+        when the bag has ``cable/damage``, else ``strain``.
+    labels : sequence of str, optional
+        Points of interest named in the 3-D view besides the critical point.
 
     Returns
     -------
@@ -167,26 +197,24 @@ def convert_bag(
     FileNotFoundError
         If ``bag_path`` is not a bag.
     ValueError
-        If the bag holds none of the node's topics.
+        If the bag holds none of the node's topics, or ``color_by`` or ``labels`` name
+        something it does not hold.
     """
     content = read_bag(bag_path)
-    with _recording(rrd_path, application_id, f"bag {content.path.name}") as rec:
-        info = log_bag(rec, content)
-        rec.send_blueprint(
-            make_blueprint(
-                info["plot_groups"],
-                strain_title="Strain",
-                with_log=bool(content.diagnostics),
-                bounds=info["bounds"],
-            )
-        )
-    return Conversion(str(rrd_path), str(bag_path), "bag", info["frames"], info["time_range"], info["plot_groups"])
+    with _recording(rrd_path, application_id, content.name) as rec:
+        info = log_bag(rec, content, color_by, labels)
+        rec.send_blueprint(make_blueprint(info["main"], info["more"], with_legend=info["scale"] is not None,
+                                          with_log=bool(content.diagnostics), bounds=info["bounds"]))
+    scale = info["scale"]
+    return Conversion(str(rrd_path), str(bag_path), "bag", info["frames"], info["time_range"], info["plot_groups"],
+                      content.name, scale.field if scale is not None else info.get("color_by"), info["notes"])
 
 
-def convert(source: str | os.PathLike, rrd_path: str | os.PathLike, kind: str) -> Conversion:
+def convert(source: str | os.PathLike, rrd_path: str | os.PathLike, kind: str, *,
+            color_by: str | None = None, labels: Sequence[str] = ()) -> Conversion:
     """Dispatch to :func:`convert_outdir` (``kind="run"``) or :func:`convert_bag` (``"bag"``)."""
     if kind == "run":
-        return convert_outdir(source, rrd_path)
+        return convert_outdir(source, rrd_path, color_by=color_by, labels=labels)
     if kind == "bag":
-        return convert_bag(source, rrd_path)
+        return convert_bag(source, rrd_path, color_by=color_by, labels=labels)
     raise ValueError(f"kind must be 'run' or 'bag', got {kind!r}")

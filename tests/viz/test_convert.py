@@ -1,341 +1,315 @@
-"""Tests of the Rerun conversion of run folders and bags.
+"""Tests of the Rerun conversion of run folders (and the ``cable-sim view`` CLI).
 
 References: the written ``.rrd`` is read back with Rerun's own recording reader
-(``rerun.chunk.RrdReader``, an implementation independent of the writer's
-Python side) and compared with the source data (the synthetic run folder, or
-the messages written to the bag); the file is checked by ``rerun rrd verify``
-(the Rerun CLI); colours are checked against the colormap's stated definition.
+(``tests/viz/recording.py``) and compared with the source data: the run's
+``frames.npz`` and ``history.csv`` (a real run of the paper robot from a URDF, and a
+synthetic version-1 folder written exactly to the old contract); the colour scales are
+checked against their stated definitions, evaluated here by hand; the file is checked by
+``rerun rrd verify`` (the Rerun CLI).
 """
 
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
 import pytest
-import rerun as rr
-from rerun.chunk import RrdReader
 
+from tests.viz.recording import NS, Recording, path_of, rotate, unpack_rgba
+from viz.blueprint import free_corner
 from viz.cli import detect_source, main_view
-from viz.colormap import diverging_colors
-from viz.convert import convert_bag, convert_outdir, write_rrd_from_run
+from viz.colormap import ColorScale, diverging_colors, rainbow_colors, rainbow_hue_to_u
+from viz.convert import convert_outdir, write_rrd_from_run
+from viz.legend import LEGEND_SIZE, STRIP
+from viz.plots import display_unit
 
 RERUN_CLI = Path(sys.executable).with_name("rerun")
-NS = 1_000_000_000
-
-# --------------------------------------------------------------------------
-# A synthetic run folder, written exactly to the contract
-# --------------------------------------------------------------------------
-
-POI = ["elem1_top", "elem1_bottom", "elem2 top"]  # a space, to exercise path escaping
-QUANTITY = "abs_max_principal"
 
 
-def write_run_folder(path: Path, n: int = 25, k: int = 13, m: int = 41) -> dict:
-    """Write summary.json, history.csv and frames.npz; return the arrays written."""
-    path.mkdir(parents=True, exist_ok=True)
-    t = np.linspace(0.0, 2.0, n)
-    s = np.linspace(0.0, 0.3, k)
-    bend = 0.05 * np.sin(np.pi * t)[:, None] * (s / 0.3) ** 2
-    cable = np.stack([np.broadcast_to(s, (n, k)), 0.01 * np.cos(3 * t)[:, None] * s, bend], axis=-1)
-    mid = 0.5 * (s[:-1] + s[1:])
-    counted = 2.0e6 * np.sin(2 * np.pi * t)[:, None] * np.cos(np.pi * mid / 0.3)[None, :]
-    counted[n // 3, 0] = -3.5e6  # the run's largest |value|, negative: sets vmax
-    node_idx = np.linspace(0, k - 1, 4).astype(int)
-    poi_idx = [1, 1, k // 2]
-    links = np.zeros((n, 2, 2, 3))
-    links[:, 0, 1] = [0.0, 0.0, 0.1]
-    links[:, 1, 0] = [0.0, 0.0, 0.1]
-    links[:, 1, 1] = np.c_[0.1 * np.cos(t), 0.1 * np.sin(t), np.full(n, 0.1)]
-    frames = {
-        "t": t,
-        "cable": cable,
-        "nodes": cable[:, node_idx],
-        "counted": counted,
-        "poi_names": np.array(POI),
-        "poi_positions": cable[:, poi_idx],
-        "link_names": np.array(["upper_arm", "fore arm"]),
-        "links": links,
-        "events_t": np.array([0.5, 1.25]),
-        "events_text": np.array(["step rejected, dt halved to 5e-4 s", "Newton iteration failed; retried"]),
-        "quantity": np.array(QUANTITY),
-    }
-    np.savez(path / "frames.npz", **frames)
-
-    th = np.linspace(0.0, 2.0, m)
-    history = {"t": th, "tip_x": 0.3 + 0 * th, "tip_y": 0.001 * th, "tip_z": 0.05 * np.sin(np.pi * th)}
-    for j, name in enumerate(POI):
-        history[f"{QUANTITY}:{name}"] = (j + 1) * 1.0e6 * np.sin(2 * np.pi * th + j)
-        history[f"axial_strain:{name}"] = (j + 1) * 1.0e-3 * np.cos(2 * np.pi * th)
-        history[f"damage:{name}"] = (j + 1) * 1.0e-7 * th**2
-    names = list(history)
-    # %.17g round-trips float64 exactly, so the comparison below can be exact
-    np.savetxt(path / "history.csv", np.column_stack([history[c] for c in names]), delimiter=",",
-               header=",".join(names), comments="", fmt="%.17g")
-
-    summary = {
-        "critical_point": "elem1_top",
-        "points": [
-            {"name": name, "element": j // 2, "xi": 0.5, "y": 0.0, "z": 0.01 * (-1) ** j, "max": 1.0e6, "min": -1.0e6}
-            for j, name in enumerate(POI)
-        ],
-        "life_repeats": {name: {"goodman": 1.99e5 * (j + 1), "gerber": 6.07e5, "none": 7.46e5}
-                         for j, name in enumerate(POI)},
-        "scene": "scenes/paper_robot.toml",
-        "run_time_s": 1.5,
-    }
-    (path / "summary.json").write_text(json.dumps(summary))
-    return {"frames": frames, "history": history, "summary": summary}
+def rainbow_by_hand(u: np.ndarray) -> np.ndarray:
+    """The stated rainbow: blue, cyan, green, yellow, red at u = 0, 1/4, 1/2, 3/4, 1, linear between."""
+    stops = np.array([(0, 0, 255), (0, 255, 255), (0, 255, 0), (255, 255, 0), (255, 0, 0)], float)
+    return np.stack([np.interp(u, np.linspace(0, 1, 5), stops[:, c]) for c in range(3)], axis=-1)
 
 
 # --------------------------------------------------------------------------
-# Reading a recording back
+# Colour scales, units, legend placement
 # --------------------------------------------------------------------------
-
-
-class Recording:
-    """The chunks of an .rrd file's recording, with per-entity lookups."""
-
-    def __init__(self, path: Path) -> None:
-        reader = RrdReader(path)
-        self.recordings = reader.recordings()
-        self.blueprints = reader.blueprints()
-        self.chunks = list(reader.stream())
-        self.blueprint_chunks = list(reader.stream(store=self.blueprints[0])) if self.blueprints else []
-
-    def entities(self) -> set[str]:
-        return {c.entity_path for c in self.chunks}
-
-    def rows(self, entity: str, component: str, *, static: bool | None = None) -> list[tuple]:
-        """``(sim_time ns or None, value)`` rows of one component, sorted by time."""
-        rows = []
-        for chunk in self.chunks:
-            if chunk.entity_path != entity or (static is not None and chunk.is_static != static):
-                continue
-            batch = chunk.to_record_batch()
-            if component not in batch.schema.names:
-                continue
-            values = batch.column(component).to_pylist()
-            if chunk.is_static:
-                times = [None] * len(values)
-            else:
-                times = batch.column("sim_time").cast(pa.int64()).to_pylist()
-            rows += zip(times, values, strict=True)
-        return sorted(rows, key=lambda r: -1 if r[0] is None else r[0])
-
-    def static(self, entity: str, component: str):
-        rows = self.rows(entity, component, static=True)
-        assert rows, f"no static {component} on {entity}"
-        return rows[-1][1]
-
-    def series(self, entity: str) -> tuple[np.ndarray, np.ndarray]:
-        rows = self.rows(entity, "Scalars:scalars", static=False)
-        assert rows, f"no scalars on {entity}"
-        return np.array([r[0] for r in rows]) / NS, np.array([r[1][0] for r in rows])
-
-    def views(self) -> dict[str, str]:
-        """Blueprint views: space origin -> class identifier."""
-        by_entity: dict[str, dict] = {}
-        for chunk in self.blueprint_chunks:
-            batch = chunk.to_record_batch()
-            for name in ("ViewBlueprint:class_identifier", "ViewBlueprint:space_origin"):
-                if name in batch.schema.names:
-                    by_entity.setdefault(chunk.entity_path, {})[name] = batch.column(name).to_pylist()[-1][0]
-        return {
-            v["ViewBlueprint:space_origin"]: v["ViewBlueprint:class_identifier"]
-            for v in by_entity.values()
-            if len(v) == 2
-        }
-
-
-def unpack_rgba(packed: list[int]) -> np.ndarray:
-    """Rerun stores a colour as one uint32 0xRRGGBBAA."""
-    p = np.asarray(packed, dtype=np.uint32)
-    return np.stack([(p >> 24) & 255, (p >> 16) & 255, (p >> 8) & 255, p & 255], axis=-1).astype(np.uint8)
-
-
-def polyline(strips: list) -> np.ndarray:
-    """Rebuild a polyline from its two-point segments (one strip a segment)."""
-    seg = np.array(strips, dtype=np.float32)
-    assert seg.ndim == 3 and seg.shape[1:] == (2, 3)
-    np.testing.assert_array_equal(seg[1:, 0], seg[:-1, 1])  # consecutive segments join
-    return np.concatenate([seg[:1, 0], seg[:, 1]])
-
-
-def path_of(*parts: str) -> str:
-    return "/" + "/".join(rr.escape_entity_path_part(p) for p in parts)
-
-
-# --------------------------------------------------------------------------
-# Run folder
-# --------------------------------------------------------------------------
-
-
-@pytest.fixture(scope="module")
-def run_rrd(tmp_path_factory) -> tuple[Path, dict, Recording]:
-    root = tmp_path_factory.mktemp("run")
-    source = write_run_folder(root / "out")
-    rrd = root / "run.rrd"
-    result = convert_outdir(root / "out", rrd)
-    assert result.kind == "run" and result.frames == 25
-    return rrd, source, Recording(rrd)
-
-
-def test_cable_positions_equal_frames(run_rrd):
-    """Reference: frames.npz ``cable`` at several output steps, as float32 (Rerun's storage)."""
-    _, source, rec = run_rrd
-    frames = source["frames"]
-    rows = rec.rows("/world/cable", "LineStrips3D:strips", static=False)
-    assert len(rows) == len(frames["t"])
-    np.testing.assert_allclose([r[0] / NS for r in rows], frames["t"], rtol=0, atol=1e-9)
-    for i in (0, 7, len(rows) - 1):
-        np.testing.assert_array_equal(polyline(rows[i][1]), frames["cable"][i].astype(np.float32))
-
-
-def test_cable_colours_follow_the_stated_colormap(run_rrd):
-    """Reference: the colormap's definition, evaluated here by hand.
-
-    Positive s = v / vmax gives (255, 255 (1 - s), 255 (1 - s)), negative s gives
-    (255 (1 + s), 255 (1 + s), 255), with vmax the largest |counted| of the run.
-    """
-    _, source, rec = run_rrd
-    counted = source["frames"]["counted"]
-    vmax = 3.5e6
-    assert rec.static("/world/cable", "vmax") == [vmax]
-    rows = rec.rows("/world/cable", "LineStrips3D:colors", static=False)
-    for i in (5, len(rows) // 3, 20):
-        s = counted[i] / vmax
-        fade = 255 * (1 - np.abs(s))
-        expected = np.stack([np.where(s >= 0, 255, fade), fade, np.where(s <= 0, 255, fade)], axis=-1)
-        got = unpack_rgba(rows[i][1])
-        np.testing.assert_allclose(got[:, :3], expected, atol=0.5)
-        assert np.all(got[:, 3] == 255)
-    # the most negative segment is pure blue
-    assert tuple(unpack_rgba(rows[len(rows) // 3][1])[0, :3]) == (0, 0, 255)
 
 
 def test_colormap_endpoints_and_midpoints():
-    """Reference: the stated map: -vmax blue, 0 white, +vmax red, halfway linear (127.5 -> 128)."""
+    """Reference: the stated maps: -vmax blue, 0 white, +vmax red; the rainbow's stops; hue 240 (1 - u)."""
     got = diverging_colors(np.array([-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, np.nan]), 1.0)
     expected = [(0, 0, 255), (0, 0, 255), (128, 128, 255), (255, 255, 255), (255, 128, 128),
                 (255, 0, 0), (255, 255, 255)]
     np.testing.assert_array_equal(got, expected)
-    np.testing.assert_array_equal(diverging_colors(np.array([3.0]), 0.0), [(255, 255, 255)])
+    u = np.linspace(0, 1, 41)
+    np.testing.assert_allclose(rainbow_colors(u), rainbow_by_hand(u), atol=0.5)
+    np.testing.assert_allclose(rainbow_hue_to_u(rainbow_colors(u)), u, atol=0.004)  # 8-bit rounding
+    np.testing.assert_allclose(rainbow_hue_to_u(0.6 * rainbow_colors(u)), u, atol=0.006)  # shading keeps hue
 
 
-def test_strain_and_damage_series_equal_history(run_rrd):
-    """Reference: history.csv columns (float64, exact) and its ``t`` column."""
-    _, source, rec = run_rrd
-    history = source["history"]
-    for name in POI:
-        for group, quantity in (("strain", QUANTITY), ("damage", "damage"), ("axial_strain", "axial_strain")):
-            t, values = rec.series(path_of("plots", group, name))
-            np.testing.assert_array_equal(values, history[f"{quantity}:{name}"])
-            np.testing.assert_allclose(t, history["t"], rtol=0, atol=1e-9)
-    t, tip_z = rec.series("/plots/tip/z")
-    np.testing.assert_array_equal(tip_z, history["tip_z"])
+def test_log_scale_of_damage():
+    """Reference: u = (log10 v - log10 vmin) / 6 over six decades below the largest value."""
+    scale = ColorScale.for_values("damage", "damage", "1", np.array([0.0, 1e-9, 2.5e-7]))
+    assert (scale.kind, scale.vmax) == ("log", 2.5e-7) and scale.vmin == pytest.approx(2.5e-13)
+    v = np.array([0.0, 1e-20, 2.5e-13, 2.5e-10, 2.5e-7, 1.0, np.nan])
+    np.testing.assert_allclose(scale.position(v), [0, 0, 0, 0.5, 1, 1, np.nan])
+    np.testing.assert_array_equal(scale.colors(v[:5]), rainbow_colors([0, 0, 0, 0.5, 1]))
+    assert tuple(scale.colors(np.array([np.nan]))[0]) == (128, 128, 128)
+    ticks = scale.ticks()
+    assert ticks[-1] == (1.0, 2.5e-7) and all(t[0] < 0.9 for t in ticks[:-1])
+    np.testing.assert_allclose([10 ** np.round(np.log10(v)) for _, v in ticks[:-1]], [v for _, v in ticks[:-1]])
 
 
-def test_nodes_poi_and_robot_geometry(run_rrd):
-    """Reference: frames.npz ``nodes``, ``poi_positions``, ``links`` and the POI names."""
-    _, source, rec = run_rrd
-    frames = source["frames"]
-    nodes = rec.rows("/world/cable/nodes", "Points3D:positions", static=False)
-    np.testing.assert_array_equal(np.array(nodes[3][1]), frames["nodes"][3].astype(np.float32))
-    poi = rec.rows("/world/poi", "Points3D:positions", static=False)
-    np.testing.assert_array_equal(np.array(poi[-1][1]), frames["poi_positions"][-1].astype(np.float32))
-    assert rec.static("/world/poi", "Points3D:labels") == POI
-    # the summary's critical point is drawn larger than the others
-    radii = rec.static("/world/poi", "Points3D:radii")
-    assert radii[0] == min(radii) and radii[1] == radii[2] > radii[0]  # ui points are negative
-    link = rec.rows(path_of("world", "robot", "fore arm"), "LineStrips3D:strips", static=False)
-    np.testing.assert_array_equal(np.array(link[9][1][0]), frames["links"][9, 1].astype(np.float32))
+def test_display_units():
+    """Reference: SI prefixes for Pa, powers of ten for small dimensionless values."""
+    assert display_unit(np.array([2e7]), "Pa") == (1e-6, "MPa")
+    assert display_unit(np.array([-3e3, 1.0]), "Pa") == (1e-3, "kPa")
+    factor, label = display_unit(np.array([0.0, 2.5e-7]), "1")
+    assert factor == pytest.approx(1e7) and label == "x 1e-7"
+    assert display_unit(np.array([0.045]), "1") == (1.0, "1")
+    assert display_unit(np.array([3e-9]), "1/s")[1] == "x 1e-9 1/s"
 
 
-def test_static_entities_and_summary(run_rrd):
-    """Reference: summary.json's fields; static logging for what never changes."""
-    _, source, rec = run_rrd
-    assert {"/world", "/world/base", "/summary"} <= rec.entities()
-    text = rec.static("/summary", "TextDocument:text")[0]
-    assert "**elem1_top**" in text and "scenes/paper_robot.toml" in text
-    assert "| elem2 top | 5.97e+05 | 6.07e+05 | 7.46e+05 |" in text  # life table row
-    assert '"run_time_s": 1.5' in text  # fields without a table are kept as JSON
-    assert "vmax = 3.5e+06 Pa" in text
-    assert rec.static("/world", "ViewCoordinates:xyz")  # z up
-    assert len(rec.static("/world/base", "Arrows3D:vectors")) == 3
-    # nothing static is also logged on the timeline
-    assert not rec.rows("/summary", "TextDocument:text", static=False)
+def test_legend_goes_to_the_emptiest_corner():
+    """Reference: where the samples are not: a rising curve leaves the top left free, a falling one the
+    top right (and bottom left: ties go right-top first)."""
+    t = np.linspace(0, 8, 200)
+    assert free_corner([(t, t**3)]) == "LeftTop"
+    assert free_corner([(t, 1 - t**3)]) == "RightTop"
 
 
-def test_events_become_a_text_log(run_rrd):
-    """Reference: frames.npz ``events_t`` and ``events_text``; level by the stated rule."""
-    _, source, rec = run_rrd
-    texts = rec.rows("/log", "TextLog:text", static=False)
-    levels = rec.rows("/log", "TextLog:level", static=False)
-    assert [r[1][0] for r in texts] == list(source["frames"]["events_text"])
-    assert [r[0] / NS for r in texts] == [0.5, 1.25]
-    assert [r[1][0] for r in levels] == ["WARN", "ERROR"]
+# --------------------------------------------------------------------------
+# A real run: frames.npz version 2 (the paper robot from a URDF, tests/viz/conftest.py)
+# --------------------------------------------------------------------------
 
 
-def test_blueprint_sent_with_the_recording(run_rrd):
-    """Reference: the layout asked for: a 3-D view of /world beside time-series views."""
-    _, _, rec = run_rrd
-    assert len(rec.recordings) == 1 and rec.recordings[0].application_id == "cable_sim"
-    views = rec.views()
-    assert views["/world"] == "3D"
-    assert views["/plots/strain"] == views["/plots/damage"] == "TimeSeries"
-    assert views["/summary"] == "TextDocument" and views["/log"] == "TextLog"
+@pytest.fixture(scope="module")
+def run_rrd(urdf_run, tmp_path_factory):
+    _, job, out = urdf_run
+    rrd = tmp_path_factory.mktemp("run_rrd") / "run.rrd"
+    result = convert_outdir(out, rrd, labels=["elem2_top", "elem1_bottom"])
+    with np.load(out / "frames.npz") as npz:
+        frames = {k: npz[k] for k in npz.files}
+    return rrd, result, frames, job, Recording(rrd)
 
 
-def test_rerun_rrd_verify_accepts_the_file_and_rejects_a_damaged_one(run_rrd, tmp_path):
-    """Reference: the Rerun CLI, ``rerun rrd verify`` (0.41), footers checked."""
-    rrd, _, _ = run_rrd
+def test_recording_is_named_after_the_scene_and_verifies(run_rrd):
+    """Reference: the scene file's stem; the Rerun CLI, ``rerun rrd verify`` (0.41)."""
+    rrd, result, _, _, rec = run_rrd
+    assert rec.name == result.name == "arm_scene"
+    assert result.color_by == "damage" and result.frames == 2001
     done = subprocess.run([str(RERUN_CLI), "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
-    damaged = tmp_path / "damaged.rrd"
-    damaged.write_bytes(rrd.read_bytes()[: rrd.stat().st_size // 2])
-    done = subprocess.run([str(RERUN_CLI), "rrd", "verify", str(damaged)], capture_output=True, timeout=60)
-    assert done.returncode != 0
 
 
-def test_write_rrd_from_run_and_a_minimal_folder(tmp_path):
-    """Reference: the contract's optional parts: frames.npz with only ``t`` and ``cable``."""
+def test_cable_tube_follows_the_centre_line_at_the_section_size(run_rrd):
+    """Reference: frames.npz ``cable`` (float32) and ``section_size``: a capsule a segment, r = sqrt(w h / pi)."""
+    _, _, frames, _, rec = run_rrd
+    starts = rec.rows("/world/cable", "Capsules3D:translations", static=False)
+    quats = rec.rows("/world/cable", "Capsules3D:quaternions", static=False)
+    lengths = rec.rows("/world/cable", "Capsules3D:lengths", static=False)
+    assert len(starts) == len(frames["t"])
+    np.testing.assert_allclose([r[0] / NS for r in starts], frames["t"], atol=1e-9)
+    for i in (0, 700, len(starts) - 1):
+        c = frames["cable"][i]
+        np.testing.assert_allclose(starts[i][1], c[:-1].astype(np.float32), atol=1e-7)
+        ends = np.array(starts[i][1]) + np.array(lengths[i][1])[:, None] * rotate(np.array(quats[i][1]), [0, 0, 1])
+        np.testing.assert_allclose(ends, c[1:], atol=1e-6)  # each capsule ends where the next begins: no seams
+    assert rec.static("/world/cable", "Capsules3D:radii") == [pytest.approx(np.sqrt(0.02 * 0.02 / np.pi))]
+
+
+def test_cable_colours_follow_the_damage_scale(run_rrd):
+    """Reference: the rainbow's stops on log10(damage), six decades below the run's largest damage."""
+    _, _, frames, _, rec = run_rrd
+    damage = frames["damage"]
+    vmax = damage.max()
+    assert rec.static("/world/cable", "vmax") == [vmax]
+    rows = rec.rows("/world/cable", "Capsules3D:colors", static=False)
+    for i in (10, 900, len(rows) - 1):
+        with np.errstate(divide="ignore"):
+            u = np.clip((np.log10(np.maximum(damage[i], 1e-300)) - np.log10(vmax / 1e6)) / 6, 0, 1)
+        np.testing.assert_allclose(unpack_rgba(rows[i][1])[:, :3], rainbow_by_hand(u), atol=0.51)
+    # at the end the clamp's segment carries the largest damage: pure red
+    assert tuple(unpack_rgba(rows[-1][1])[0, :3]) == (255, 0, 0)
+
+
+def test_legend_image_and_critical_marker(run_rrd):
+    """Reference: the scale's colours along the strip; the critical point's value on it over time."""
+    _, _, frames, _, rec = run_rrd
+    blob = rec.static("/legend/scale", "Image:buffer")
+    fmt = rec.static("/legend/scale", "Image:format")[0]
+    width, height = LEGEND_SIZE
+    assert (fmt["width"], fmt["height"]) == (width, height)
+    image = np.frombuffer(bytes(blob[0]), dtype=np.uint8).reshape(height, width, 3)
+    left, top, right, bottom = STRIP
+    x = np.arange(left, right)
+    np.testing.assert_allclose(image[(top + bottom) // 2, x], rainbow_by_hand((x - left + 0.5) / (right - left)),
+                               atol=0.51)
+    marker = rec.rows("/legend/critical", "Points2D:positions", static=False)
+    j = list(frames["poi_names"]).index("elem1_top")
+    value = frames["damage"][:, frames["poi_segment"][j]]
+    with np.errstate(divide="ignore"):
+        u = np.clip((np.log10(np.maximum(value, 1e-300)) - np.log10(frames["damage"].max() / 1e6)) / 6, 0, 1)
+    np.testing.assert_allclose([r[1][0][0] for r in marker], left + u * (right - left), atol=1e-3)
+
+
+def test_critical_point_ring_pointer_and_labels(run_rrd, urdf_run, tmp_path, monkeypatch):
+    """Reference: frames.npz ``poi_axis`` of the summary's critical point; the labels asked for."""
+    _, _, frames, job, rec = run_rrd
+    crit = job.summary["critical_point"]
+    j = list(frames["poi_names"]).index(crit)
+    rings = rec.rows("/world/critical/ring", "LineStrips3D:strips", static=False)
+    radius = np.sqrt(0.02 * 0.02 / np.pi)
+    for i in (0, len(rings) - 1):
+        ring = np.array(rings[i][1][0])
+        np.testing.assert_allclose(ring[:-1].mean(axis=0), frames["poi_axis"][i, j], atol=1e-6)
+        np.testing.assert_allclose(np.linalg.norm(ring - frames["poi_axis"][i, j], axis=1), 1.6 * radius, rtol=1e-5)
+    label = rec.static("/world/critical/label", "Points3D:labels")[0]
+    assert label.startswith(f"{crit}: critical point, life ")
+    assert rec.static("/world/labels", "Points3D:labels") == ["elem2_top", "elem1_bottom"]
+    # a label closer than the gap to one already placed is left out: elem2_bottom's anchor is
+    # 8 radii (0.09 m) from elem2_top's, and 0.15 m from the critical point's label
+    import viz.from_run
+
+    extent = np.linalg.norm(np.ptp(np.concatenate([frames["cable"].reshape(-1, 3),
+                                                   frames["links"].reshape(-1, 3)]), axis=0))
+    monkeypatch.setattr(viz.from_run, "LABEL_GAP", 0.12 / extent)
+    result = convert_outdir(urdf_run[2], tmp_path / "gap.rrd", labels=["elem2_top", "elem2_bottom"])
+    assert Recording(tmp_path / "gap.rrd").static("/world/labels", "Points3D:labels") == ["elem2_top"]
+    assert any("label elem2_bottom: not drawn, it would overlap another label" in n for n in result.notes)
+    # every point on the tube's surface, named on hover
+    assert rec.static("/world/poi", "Points3D:labels") == list(frames["poi_names"])
+    poi = np.array(rec.rows("/world/poi", "Points3D:positions", static=False)[-1][1])
+    np.testing.assert_allclose(np.linalg.norm(poi - frames["poi_axis"][-1], axis=1), radius, rtol=1e-5)
+
+
+def test_robot_poses_and_shapes(run_rrd):
+    """Reference: frames.npz ``link_poses`` and the URDF's visuals (data/arm.urdf)."""
+    _, result, frames, _, rec = run_rrd
+    for ln, name in enumerate(frames["link_names"]):
+        tr = rec.rows(path_of("world", "robot", str(name)), "Transform3D:translation", static=False)
+        mat = rec.rows(path_of("world", "robot", str(name)), "Transform3D:mat3x3", static=False)
+        for i in (0, 1000, len(tr) - 1):
+            np.testing.assert_allclose(tr[i][1][0], frames["link_poses"][i, ln, :3, 3], atol=1e-6)
+            # Rerun stores 3x3 matrices column-major
+            np.testing.assert_allclose(np.reshape(mat[i][1][0], (3, 3)).T, frames["link_poses"][i, ln, :3, :3], atol=1e-6)
+    assert rec.static("/world/robot/base/shape_0", "Cylinders3D:lengths") == [pytest.approx(0.5)]
+    assert rec.static("/world/robot/base/shape_0", "Cylinders3D:radii") == [pytest.approx(0.04)]
+    np.testing.assert_allclose(rec.static("/world/robot/base/shape_0", "Transform3D:translation")[0], [0, 0, 0.25])
+    assert rec.static("/world/robot/base/shape_1", "Ellipsoids3D:half_sizes") == [pytest.approx([0.05] * 3)]
+    np.testing.assert_allclose(rec.static("/world/robot/arm/shape_0", "Boxes3D:half_sizes"), [[0.025, 0.03, 0.3]])
+    color = unpack_rgba(rec.static("/world/robot/arm/shape_0", "Boxes3D:colors"))[0]
+    assert tuple(color[:3]) == (255, 128, 0) and color[3] < 255  # the URDF's orange, see-through
+    assert len(rec.static("/world/robot/arm/shape_1", "Asset3D:blob")[0]) > 100  # the STL, embedded
+    np.testing.assert_allclose(rec.static("/world/robot/arm/shape_1", "Transform3D:scale")[0], [0.5, 0.5, 0.5])
+    # the missing mesh: the arm's skeleton capsule (0.6 m to the tool's joint), said once
+    assert rec.static("/world/robot/arm/shape_3", "Capsules3D:lengths") == [pytest.approx(0.6)]
+    assert result.notes == ["robot: 1 mesh file(s) not found (first: package://cable_viz_test/meshes/missing.stl); "
+                            "those links are drawn as capsules of their skeleton"]
+
+
+def test_plots_in_display_units_with_the_critical_point_shown(run_rrd):
+    """Reference: history.csv in MPa and 1e-k; the blueprint hides the other points' series."""
+    _, _, frames, _, rec = run_rrd
+    history = run_rrd[1].source
+    head = (Path(history) / "history.csv").read_text().split("\n", 1)[0].split(",")
+    columns = dict(zip(head, np.loadtxt(Path(history) / "history.csv", delimiter=",", skiprows=1).T, strict=True))
+    names = list(frames["poi_names"])
+    t, stress = rec.series("/plots/abs_max_principal/elem1_top")
+    np.testing.assert_allclose(stress, columns["abs_max_principal:elem1_top"] * 1e-6, rtol=1e-14)
+    np.testing.assert_allclose(t, columns["t"], atol=1e-9)
+    dmg = np.concatenate([columns[f"damage:{n}"] for n in names])
+    exponent = int(np.floor(np.log10(dmg.max())))
+    _, damage = rec.series("/plots/damage/elem1_top")
+    np.testing.assert_allclose(damage, columns["damage:elem1_top"] * 10.0**-exponent, rtol=1e-14)
+    _, force = rec.series("/plots/reaction_force/start_clamp")
+    np.testing.assert_allclose(force, np.linalg.norm(frames["reaction_force"][:, 0], axis=1), rtol=1e-12)
+    hidden = rec.hidden()
+    for group in ("abs_max_principal", "damage"):
+        assert {f"/plots/{group}/{n}" for n in names if n != "elem1_top"} <= hidden
+        assert f"/plots/{group}/elem1_top" not in hidden
+    titles = rec.view_names()
+    assert titles["/plots/abs_max_principal"] == "Cable stress, signed abs-max principal (counted), MPa"
+    assert titles["/plots/damage"] == f"Accumulated damage (Miner sum, goodman), x 1e{exponent}"
+    assert titles["/plots/reaction_force"] == "Attachment reaction force |F|, N"
+
+
+def test_blueprint_opens_on_the_3d_view_beside_the_two_main_plots(run_rrd):
+    """Reference: the layout asked for (3-D with its legend, two plots, tabs of the rest)."""
+    _, _, _, _, rec = run_rrd
+    views = rec.views()
+    assert views["/world"] == "3D" and views["/legend"] == "2D"
+    assert views["/plots/abs_max_principal"] == views["/plots/damage"] == "TimeSeries"
+    assert views["/summary"] == "TextDocument"
+    rows = rec.blueprint_rows()
+    containers = [c for c in rows.values() if "ContainerBlueprint:container_kind" in c]
+    kinds = sorted(c["ContainerBlueprint:container_kind"][0] for c in containers)
+    assert kinds == [1, 2, 3, 3]  # one Tabs (kind 1) of everything else, one Horizontal, two Verticals
+    assert "/world/cable/nodes" in rec.hidden()  # inside the tube
+
+
+# --------------------------------------------------------------------------
+# Version 1 folders, errors, the CLI
+# --------------------------------------------------------------------------
+
+
+def write_v1_folder(path: Path, n: int = 5, k: int = 9) -> dict:
+    """A frames.npz of version 1 (no ``version``), with a summary and a history."""
+    path.mkdir(parents=True, exist_ok=True)
+    t = np.linspace(0.0, 2.0, n)
+    s = np.linspace(0.0, 0.3, k)
+    cable = np.stack([np.broadcast_to(s, (n, k)), np.zeros((n, k)), 0.05 * np.sin(t)[:, None] * s], axis=-1)
+    counted = 2.0e6 * np.cos(t)[:, None] * np.ones(k - 1)
+    links = np.zeros((n, 1, 2, 3))
+    links[:, 0, 1] = [0.0, 0.0, 0.3]
+    frames = {"t": t, "cable": cable, "nodes": cable[:, ::4], "counted": counted,
+              "poi_names": np.array(["elem1_top", "elem2 top"]), "poi_positions": cable[:, [0, 4]],
+              "link_names": np.array(["base"]), "links": links, "events_t": np.array([0.5]),
+              "events_text": np.array(["step rejected, dt halved"]), "quantity": np.array("abs_max_principal")}
+    np.savez(path / "frames.npz", **frames)
+    (path / "summary.json").write_text(json.dumps({"critical_point": "elem1_top", "scene": "scenes/old.toml"}))
+    (path / "history.csv").write_text("t,tip_x,tip_y,tip_z,abs_max_principal:elem1_top,damage:elem1_top\n"
+                                      "0,0.3,0,0,1e6,0\n2,0.3,0,0,2e6,1e-7\n")
+    return frames
+
+
+def test_version_1_folder_still_converts(tmp_path):
+    """Reference: the version-1 contract: stress colours (diverging), links as capsules, a stated radius."""
+    frames = write_v1_folder(tmp_path / "out")
+    result = convert_outdir(tmp_path / "out", tmp_path / "v1.rrd")
+    rec = Recording(tmp_path / "v1.rrd")
+    assert rec.name == "old" and result.color_by == "stress"
+    colors = rec.rows("/world/cable", "Capsules3D:colors", static=False)
+    np.testing.assert_array_equal(unpack_rgba(colors[0][1])[:, :3], diverging_colors(frames["counted"][0], 2.0e6))
+    base = rec.rows("/world/robot/base", "Capsules3D:lengths", static=False)
+    assert base[0][1] == [pytest.approx(0.3)]
+    assert any("states no section" in note for note in result.notes)
+    assert [r[1][0] for r in rec.rows("/log", "TextLog:text", static=False)] == ["step rejected, dt halved"]
+
+
+def test_minimal_folder_and_errors(tmp_path):
+    """Reference: the contract's optional parts, a newer version, a field the frames lack."""
     out = tmp_path / "out"
     out.mkdir()
     t = np.array([0.0, 0.1])
     cable = np.array([[[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 0, 0], [1, 0, 1], [2, 0, 2]]], dtype=float)
     np.savez(out / "frames.npz", t=t, cable=cable)
     result = write_rrd_from_run(out, tmp_path / "x" / "run.rrd")
-    assert result.plot_groups == [] and result.time_range == [0.0, 0.1]
-    rec = Recording(tmp_path / "x" / "run.rrd")
-    rows = rec.rows("/world/cable", "LineStrips3D:strips", static=False)
-    np.testing.assert_array_equal(polyline(rows[1][1]), cable[1])
-    colors = rec.rows("/world/cable", "LineStrips3D:colors", static=False)
-    assert set(unpack_rgba(colors[0][1])[:, 0]) == {170}  # no counted quantity: grey
+    assert result.plot_groups == [] and result.time_range == [0.0, 0.1] and result.name == "out"
+    colors = Recording(tmp_path / "x" / "run.rrd").rows("/world/cable", "Capsules3D:colors", static=False)
+    assert set(unpack_rgba(colors[0][1])[:, 0]) == {128}  # nothing to colour by: grey
     assert not list(tmp_path.glob("x/.*partial"))
-
-
-def test_long_series_are_split_into_chunks_without_loss(tmp_path, monkeypatch):
-    """Reference: frames.npz and history.csv again, now spread over many chunks."""
-    import viz.timeline
-
-    monkeypatch.setattr(viz.timeline, "CHUNK_BYTES", 2000)  # about 5 cable frames a chunk
-    source = write_run_folder(tmp_path / "out", n=40, k=13, m=300)
-    convert_outdir(tmp_path / "out", tmp_path / "run.rrd")
-    rec = Recording(tmp_path / "run.rrd")
-    cable_chunks = [c for c in rec.chunks if c.entity_path == "/world/cable" and not c.is_static]
-    assert len(cable_chunks) >= 8
-    rows = rec.rows("/world/cable", "LineStrips3D:strips", static=False)
-    np.testing.assert_allclose([r[0] / NS for r in rows], source["frames"]["t"], rtol=0, atol=1e-9)
-    for i in range(40):
-        np.testing.assert_array_equal(polyline(rows[i][1]), source["frames"]["cable"][i].astype(np.float32))
-    t, values = rec.series(path_of("plots", "damage", "elem2 top"))
-    np.testing.assert_array_equal(values, source["history"]["damage:elem2 top"])
+    with pytest.raises(ValueError, match="holds no 'damage' per segment"):
+        convert_outdir(out, tmp_path / "d.rrd", color_by="damage")
+    np.savez(out / "frames.npz", t=t, cable=cable, version=np.array(3))
+    with pytest.raises(ValueError, match="frames.npz version 3 is not one this viz reads"):
+        convert_outdir(out, tmp_path / "v3.rrd")
+    assert not (tmp_path / "v3.rrd").exists()
 
 
 @pytest.mark.parametrize(
@@ -347,6 +321,9 @@ def test_long_series_are_split_into_chunks_without_loss(tmp_path, monkeypatch):
         ({"t": np.zeros(1), "cable": np.zeros((1, 2, 3)), "poi_names": np.array(["a"])}, "given together"),
         ({"t": np.zeros(1), "cable": np.zeros((1, 2, 3)), "link_names": np.array([1]),
           "links": np.zeros((1, 1, 2, 3))}, "must hold strings"),
+        ({"t": np.zeros(1), "cable": np.zeros((1, 3, 3)), "damage": np.zeros((1, 3))}, "'damage' has shape (1, 3)"),
+        ({"t": np.zeros(1), "cable": np.zeros((1, 2, 3)), "link_names": np.array(["a"]), "links": np.zeros((1, 1, 2, 3)),
+          "visual_link": np.array([2])}, "'visual_link' indexes beyond"),
     ],
 )
 def test_malformed_frames_are_named(tmp_path, arrays, message):
@@ -369,230 +346,20 @@ def test_malformed_history_and_summary(tmp_path):
         convert_outdir(tmp_path, tmp_path / "run.rrd")
 
 
-# --------------------------------------------------------------------------
-# Bags
-# --------------------------------------------------------------------------
-
-WALL_START_NS = 1_700_000_000 * NS  # receive times on a wall clock ...
-BAG_STEPS = 6  # ... header stamps on the simulation clock, from 0
-
-
-def marker_points(i: int) -> np.ndarray:
-    x = np.linspace(0.0, 0.3, 7)
-    return np.c_[x, 0.01 * i * x, 0.02 * np.sin(i + 10 * x)]
-
-
-def write_bag(path: Path, prefix: str = "/robot1") -> dict:
-    """A bag as the node records it, written with ros_node.bag.BagWriter."""
-    from builtin_interfaces.msg import Duration, Time
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-    from geometry_msgs.msg import Point
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
-    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-    from visualization_msgs.msg import Marker, MarkerArray
-
-    from ros_node.bag import BagWriter
-
-    points = ["elem1_top", "elem1_bottom"]
-    topics = {
-        f"{prefix}/cable/markers": "visualization_msgs/msg/MarkerArray",
-        f"{prefix}/cable/strain": "std_msgs/msg/Float64MultiArray",
-        f"{prefix}/cable/damage": "std_msgs/msg/Float64MultiArray",
-        f"{prefix}/joint_states": "sensor_msgs/msg/JointState",
-        "/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
-        "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-        "/chatter": "std_msgs/msg/String",
-    }
-    expected = {"cable": [], "colors": [], "strain": [], "damage": [], "t": []}
-    with BagWriter(path) as bag:
-        for name, type_name in topics.items():
-            bag.add_topic(name, type_name)
-        traj = JointTrajectory(joint_names=["j1"], points=[
-            JointTrajectoryPoint(positions=[0.1 * k], time_from_start=Duration(sec=k, nanosec=500_000_000))
-            for k in range(3)])
-        bag.write("/joint_trajectory", traj, WALL_START_NS)  # stamp 0: starts on receipt
-        for i in range(BAG_STEPS):
-            t = 0.2 * i
-            stamp = Time(sec=int(t), nanosec=int(round((t % 1) * 1e9)))
-            log_ns = WALL_START_NS + int(round(t * 1e9)) + 3_000_000  # 3 ms latency
-            pts = marker_points(i)
-            rgb = np.c_[np.linspace(0, 1, len(pts)), np.full(len(pts), 0.5), 1 - np.linspace(0, 1, len(pts))]
-            cable = Marker(ns="cable", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
-            cable.header.stamp = stamp
-            cable.header.frame_id = "world"
-            cable.pose.orientation.w = 1.0
-            cable.scale.x = 0.01
-            cable.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in pts]
-            cable.colors = [ColorRGBA(r=float(c[0]), g=float(c[1]), b=float(c[2]), a=1.0) for c in rgb]
-            poi = Marker(ns="poi", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD, text=",".join(points))
-            poi.header.stamp = stamp
-            poi.pose.orientation.w = 1.0
-            poi.pose.position.z = 1.0  # an offset pose moves the points
-            poi.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in pts[[1, 4]]]
-            poi.color = ColorRGBA(r=1.0, g=0.8, b=0.0, a=1.0)
-            robot = Marker(ns="robot", id=2, type=Marker.LINE_LIST, action=Marker.ADD)
-            robot.header.stamp = stamp
-            robot.pose.orientation.w = 1.0
-            robot.points = [Point(), Point(z=0.1), Point(z=0.1), Point(x=0.1, z=0.1)]
-            robot.color = ColorRGBA(r=0.5, g=0.5, b=0.5, a=1.0)
-            bag.write(f"{prefix}/cable/markers", MarkerArray(markers=[cable, poi, robot]), log_ns)
-
-            layout_dim = [MultiArrayDimension(label=",".join(points), size=2, stride=2)]
-            strain = Float64MultiArray(data=[1e6 * np.sin(t), -1e6 * np.cos(t)])
-            strain.layout.dim = layout_dim
-            bag.write(f"{prefix}/cable/strain", strain, log_ns)
-            damage = Float64MultiArray(data=[1e-7 * i, 2e-7 * i])
-            damage.layout.dim = layout_dim
-            bag.write(f"{prefix}/cable/damage", damage, log_ns)
-            js = JointState(name=["j1", "j2"], position=[0.1 * i, -0.2 * i])
-            js.header.stamp = stamp
-            bag.write(f"{prefix}/joint_states", js, log_ns)
-
-            expected["t"].append(t)
-            expected["cable"].append(pts)
-            expected["colors"].append(rgb)
-            expected["strain"].append(list(strain.data))
-            expected["damage"].append(list(damage.data))
-        diag = DiagnosticArray(status=[
-            DiagnosticStatus(level=DiagnosticStatus.OK, name="cable_sim", message="running"),
-            DiagnosticStatus(level=DiagnosticStatus.WARN, name="cable_sim/solver", message="step rejected",
-                             hardware_id="sim")])
-        bag.write("/diagnostics", diag, WALL_START_NS + 500_000_000)
-        bag.write("/chatter", b"\x00\x01\x00\x00\x03\x00\x00\x00hi\x00", WALL_START_NS)
-    return expected
-
-
-@pytest.fixture(scope="module")
-def bag_rrd(tmp_path_factory) -> tuple[Path, Path, dict, Recording]:
-    pytest.importorskip("visualization_msgs.msg", reason="ROS 2 message packages are not installed")
-    root = tmp_path_factory.mktemp("bag")
-    expected = write_bag(root / "bag1")
-    rrd = root / "bag.rrd"
-    result = convert_bag(root / "bag1", rrd)
-    assert result.kind == "bag" and result.frames == BAG_STEPS
-    return root / "bag1", rrd, expected, Recording(rrd)
-
-
-def test_bag_cable_polyline_equals_marker_points(bag_rrd):
-    """Reference: the LINE_STRIP points written to the bag (float32), at their header stamps."""
-    _, _, expected, rec = bag_rrd
-    rows = rec.rows("/world/cable", "LineStrips3D:strips", static=False)
-    assert len(rows) == BAG_STEPS
-    # stamps are on the simulation clock: they count from 0, not from the receive times
-    np.testing.assert_allclose([r[0] / NS for r in rows], expected["t"], rtol=0, atol=1e-9)
-    for (_, strips), pts in zip(rows, expected["cable"], strict=True):
-        np.testing.assert_array_equal(polyline(strips), pts.astype(np.float32))
-
-
-def test_bag_cable_colours_are_the_markers(bag_rrd):
-    """Reference: the per-point ColorRGBA written; a segment shows the mean of its two ends."""
-    _, _, expected, rec = bag_rrd
-    rows = rec.rows("/world/cable", "LineStrips3D:colors", static=False)
-    for (_, packed), rgb in zip(rows, expected["colors"], strict=True):
-        per_point = np.rint(rgb.astype(np.float32).astype(float) * 255)  # ColorRGBA holds float32
-        np.testing.assert_allclose(unpack_rgba(packed)[:, :3], (per_point[:-1] + per_point[1:]) / 2, atol=0.5)
-
-
-def test_bag_poi_robot_and_series(bag_rrd):
-    """Reference: the other markers (pose offset applied) and the Float64MultiArray values."""
-    _, _, expected, rec = bag_rrd
-    poi = rec.rows("/world/poi", "Points3D:positions", static=False)
-    np.testing.assert_array_equal(np.array(poi[2][1]), (expected["cable"][2][[1, 4]] + [0, 0, 1]).astype(np.float32))
-    assert rec.rows("/world/poi", "Points3D:labels", static=False)[0][1] == ["elem1_top", "elem1_bottom"]
-    robot = rec.rows("/world/robot", "LineStrips3D:strips", static=False)
-    segments = np.array([[[0, 0, 0], [0, 0, 0.1]], [[0, 0, 0.1], [0.1, 0, 0.1]]], dtype=np.float32)
-    np.testing.assert_array_equal(np.array(robot[0][1]), segments)
-    # arrays carry no header: timed by receive time, relative to the first receive time
-    t, values = rec.series("/plots/strain/elem1_bottom")
-    np.testing.assert_array_equal(values, [s[1] for s in expected["strain"]])
-    np.testing.assert_allclose(t, np.array(expected["t"]) + 0.003, rtol=0, atol=1e-9)
-    _, damage = rec.series("/plots/damage/elem1_top")
-    np.testing.assert_array_equal(damage, [d[0] for d in expected["damage"]])
-    t, j2 = rec.series("/plots/joints/j2")
-    np.testing.assert_array_equal(j2, [-0.2 * i for i in range(BAG_STEPS)])
-    np.testing.assert_allclose(t, expected["t"], rtol=0, atol=1e-9)
-    t, j1 = rec.series("/plots/trajectory/j1")
-    np.testing.assert_allclose(t, [0.5, 1.5, 2.5], rtol=0, atol=1e-9)
-    np.testing.assert_array_equal(j1, [0.0, 0.1, 0.2])
-
-
-def test_bag_diagnostics_summary_and_blueprint(bag_rrd):
-    """Reference: the DiagnosticArray statuses; the topics written; the layout asked for."""
-    _, _, _, rec = bag_rrd
-    texts = [r[1][0] for r in rec.rows("/log", "TextLog:text", static=False)]
-    levels = [r[1][0] for r in rec.rows("/log", "TextLog:level", static=False)]
-    assert texts == ["[cable_sim] OK: running", "[cable_sim/solver] WARN: step rejected (sim)"]
-    assert levels == ["INFO", "WARN"]
-    summary = rec.static("/summary", "TextDocument:text")[0]
-    assert "`/robot1/cable/strain` | strain | 6 |" in summary
-    assert "`/chatter`: not a cable-sim topic" in summary
-    views = rec.views()
-    assert views["/world"] == "3D" and views["/plots/strain"] == views["/plots/joints"] == "TimeSeries"
-
-
-def test_bare_mcap_file_converts_the_same(bag_rrd, tmp_path):
-    """Reference: the conversion of the bag directory holding that file."""
-    bag_dir, _, expected, _ = bag_rrd
-    convert_bag(next(bag_dir.glob("*.mcap")), tmp_path / "bare.rrd")
-    rows = Recording(tmp_path / "bare.rrd").rows("/world/cable", "LineStrips3D:strips", static=False)
-    np.testing.assert_array_equal(polyline(rows[-1][1]), expected["cable"][-1].astype(np.float32))
-
-
-def test_bag_cut_short_keeps_its_finished_chunks(tmp_path):
-    """Reference: a recorder that died: the file has no footer and ends inside a record."""
-    pytest.importorskip("visualization_msgs.msg", reason="ROS 2 message packages are not installed")
-    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
-    from ros_node.bag import BagWriter
-
-    with BagWriter(tmp_path / "b", chunk_size=256, compression="none") as bag:
-        bag.add_topic("/cable/strain", "std_msgs/msg/Float64MultiArray")
-        for i in range(40):
-            msg = Float64MultiArray(data=[float(i)] * 8)
-            msg.layout.dim = [MultiArrayDimension(label=",".join(f"p{j}" for j in range(8)))]
-            bag.write("/cable/strain", msg, (i + 1) * NS)
-    file = next((tmp_path / "b").glob("*.mcap"))
-    cut = tmp_path / "cut.mcap"
-    cut.write_bytes(file.read_bytes()[: file.stat().st_size // 2])
-    with pytest.warns(UserWarning, match="ends early"):
-        convert_bag(cut, tmp_path / "cut.rrd")
-    t, values = Recording(tmp_path / "cut.rrd").series("/plots/strain/p3")
-    assert 5 < len(values) < 40
-    np.testing.assert_array_equal(values, np.arange(len(values)))
-    np.testing.assert_allclose(t, np.arange(len(values)), atol=1e-9)
-
-
-def test_bag_without_node_topics_is_an_error(tmp_path):
-    """Reference: the node's topic contract; the message lists what the bag holds."""
-    pytest.importorskip("std_msgs.msg", reason="ROS 2 message packages are not installed")
-    from std_msgs.msg import String
-
-    from ros_node.bag import BagWriter
-
-    with BagWriter(tmp_path / "b") as bag:
-        bag.add_topic("/chatter", "std_msgs/msg/String")
-        bag.write("/chatter", String(data="hi"), 1)
-    with pytest.raises(ValueError, match=r"topics present: /chatter \(std_msgs/msg/String\)"):
-        convert_bag(tmp_path / "b", tmp_path / "b.rrd")
-
-
-# --------------------------------------------------------------------------
-# CLI
-# --------------------------------------------------------------------------
-
-
-def test_view_cli_on_a_run_folder(tmp_path, capsys):
-    """Reference: the CLI contract: ``cable-sim view OUTDIR -o run.rrd``, --json summary."""
-    write_run_folder(tmp_path / "out", n=3, k=4, m=3)
-    assert detect_source(tmp_path / "out") == "run"
-    assert main_view([str(tmp_path / "out"), "-o", str(tmp_path / "v.rrd"), "--json"]) == 0
+def test_view_cli_on_a_run_folder(urdf_run, tmp_path, capsys):
+    """Reference: the CLI contract: ``cable-sim view OUTDIR -o run.rrd``, --json, --color-by, --label."""
+    _, _, out = urdf_run
+    assert detect_source(out) == "run"
+    assert main_view([str(out), "-o", str(tmp_path / "v.rrd"), "--json", "--color-by", "strain",
+                      "--label", "elem3_top"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert report["kind"] == "run" and report["frames"] == 3 and "strain" in report["plot_groups"]
-    assert (tmp_path / "v.rrd").is_file()
-    assert main_view([str(tmp_path / "out")]) == 0  # default output beside the source
-    assert (tmp_path / "out.rrd").is_file()
-    assert "open it with: rerun" in capsys.readouterr().out
+    assert report["kind"] == "run" and report["name"] == "arm_scene" and report["color_by"] == "strain"
+    assert "abs_max_principal" in report["plot_groups"] and "damage" in report["plot_groups"]
+    rec = Recording(tmp_path / "v.rrd")
+    assert rec.static("/world/labels", "Points3D:labels") == ["elem3_top"]
+    assert rec.static("/world/cable", "colormap") == ["blue-white-red"]
+    assert main_view([str(out), "-o", str(tmp_path / "w.rrd"), "--label", "nope"]) == 1
+    assert "--label names unknown point(s) nope" in capsys.readouterr().err
 
 
 def test_view_cli_rejects_neither_and_both(tmp_path, capsys):
@@ -603,14 +370,15 @@ def test_view_cli_rejects_neither_and_both(tmp_path, capsys):
     assert info.value.code == 2
     assert "neither a run folder" in capsys.readouterr().err
     both = tmp_path / "both"
-    both.mkdir()
-    (both / "summary.json").write_text("{}")
+    write_v1_folder(both)
     (both / "x.mcap").write_bytes(b"")
     assert detect_source(both) == "both"
     with pytest.raises(SystemExit) as info:
         main_view([str(both)])
     assert info.value.code == 2 and "--kind" in capsys.readouterr().err
     assert main_view([str(both), "--kind", "run", "-o", str(tmp_path / "b.rrd")]) == 0
+    assert main_view([str(both), "--kind", "run"]) == 0  # default output beside the source
+    assert (tmp_path / "both.rrd").is_file() and "open it with: rerun" in capsys.readouterr().out
 
 
 def test_view_cli_reports_bad_content_with_status_1(tmp_path, capsys):
@@ -618,13 +386,3 @@ def test_view_cli_reports_bad_content_with_status_1(tmp_path, capsys):
     (tmp_path / "frames.npz").write_bytes(b"not a zip")
     assert main_view([str(tmp_path), "-o", str(tmp_path / "r.rrd")]) == 1
     assert capsys.readouterr().err.startswith("cable-sim view: error:")
-
-
-def test_view_cli_on_a_bag(bag_rrd, tmp_path, capsys):
-    """Reference: the conversion of the same bag through the API."""
-    bag_dir, _, _, _ = bag_rrd
-    shutil.copytree(bag_dir, tmp_path / "bag1")
-    assert detect_source(tmp_path / "bag1") == "bag"
-    assert main_view([str(tmp_path / "bag1")]) == 0
-    assert (tmp_path / "bag1.rrd").is_file()
-    assert "(bag: 6 frames" in capsys.readouterr().out

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The paper scene's robot (scenes/paper_robot.toml) as URDF, with <visual> geometry of
-     every kind cable_sim.visuals reads: a cylinder and a sphere on the base, a box and two
+     every kind (kept clear of the cable, which runs along the arm's axis) cable_sim.visuals reads: a cylinder and a sphere on the base, a box and two
      meshes on the arm (package:// and relative), and one mesh that does not exist. -->
 <robot name="paper_arm">
   <material name="steel"><color rgba="0.6 0.62 0.66 1"/></material>
@@ -11,13 +11,13 @@
       <material name="steel"/>
     </visual>
     <visual>
-      <origin xyz="0 0 0.5"/>
+      <origin xyz="0 0 0.05"/>
       <geometry><sphere radius="0.05"/></geometry>
     </visual>
   </link>
   <link name="arm">
     <visual>
-      <origin xyz="0.3 0 0" rpy="0 1.5707963267948966 0"/>
+      <origin xyz="0.3 0 -0.06" rpy="0 1.5707963267948966 0"/>
       <geometry><box size="0.05 0.06 0.6"/></geometry>
       <material name="orange"><color rgba="1 0.5 0 0.8"/></material>
     </visual>
@@ -26,6 +26,7 @@
       <geometry><mesh filename="package://cable_viz_test/meshes/tool.stl" scale="0.5 0.5 0.5"/></geometry>
     </visual>
     <visual>
+      <origin xyz="0.45 0 -0.14"/>
       <geometry><mesh filename="../meshes/tool.stl"/></geometry>
     </visual>
     <visual>
