@@ -54,16 +54,16 @@ class PlotSpec:
         )
 
 
-def free_corner(samples: Sequence[tuple[np.ndarray, np.ndarray]], share: float = 0.3) -> str:
+def free_corner(samples: Sequence[tuple[np.ndarray, np.ndarray]], share: tuple[float, float] = (0.2, 0.15)) -> str:
     """The plot corner with the fewest samples in it, for the legend.
 
     Parameters
     ----------
     samples : sequence of (t, values)
         The series shown, each times and values of shape ``(n,)``.
-    share : float, optional
+    share : tuple of float, optional
         Each corner's box is this share of the time span and of the value span (the
-        plot's axes span the data).
+        plot's axes span the data): about a legend of one to three names.
 
     Returns
     -------
@@ -81,11 +81,12 @@ def free_corner(samples: Sequence[tuple[np.ndarray, np.ndarray]], share: float =
         return "RightTop"
     x = (t - t.min()) / max(t.max() - t.min(), 1e-12)
     y = (v - v.min()) / max(v.max() - v.min(), 1e-300)
+    sx, sy = share
     boxes = {
-        "RightTop": (x > 1 - share) & (y > 1 - share),
-        "LeftTop": (x < share) & (y > 1 - share),
-        "RightBottom": (x > 1 - share) & (y < share),
-        "LeftBottom": (x < share) & (y < share),
+        "RightTop": (x > 1 - sx) & (y > 1 - sy),
+        "LeftTop": (x < sx) & (y > 1 - sy),
+        "RightBottom": (x > 1 - sx) & (y < sy),
+        "LeftBottom": (x < sx) & (y < sy),
     }
     return min(boxes, key=lambda k: int(boxes[k].sum()))
 

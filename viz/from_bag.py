@@ -607,7 +607,8 @@ def log_bag(
     _log_static_scene(rec, extent)
     arrays = _tick_arrays(content, clock)
     critical = _critical_point(content, arrays)
-    scale = _log_cable(rec, clock, arrays, color_by, critical, extent, labels, notes, _method(content))
+    text = _critical_text(content, critical) if critical else ""
+    scale = _log_cable(rec, clock, arrays, color_by, critical, text, extent, labels, notes, _method(content))
     if not any(m.robot for m in clock.kept):
         notes.append("robot: the bag has no robot markers (namespace 'robot' on cable/markers); "
                      "drawn without the robot")
@@ -653,6 +654,20 @@ def _tick_arrays(content: BagContent, clock: _Clock) -> dict[str, dict[int, dict
     return out
 
 
+def _critical_text(content: BagContent, critical: str) -> str:
+    """The critical point's label, with the node's last predicted life when it gave one."""
+    for _, _, _, name, values in reversed(content.diagnostics):
+        if name == _FATIGUE_STATUS and values.get("critical_point") == critical:
+            try:
+                hours = float(values.get("predicted_life_h", "nan"))
+            except ValueError:
+                break
+            if np.isfinite(hours):
+                return f"{critical}: critical point, predicted life {hours:.3g} h ({values.get('method', '')})"
+            break
+    return f"{critical}: critical point"
+
+
 def _method(content: BagContent) -> str:
     """The damage's mean-stress method: the last ``cable_sim: fatigue`` status's ``method``."""
     for _, _, _, name, values in reversed(content.diagnostics):
@@ -690,7 +705,8 @@ def _station_values(names: list[str], values: dict[str, float], stations: np.nda
 
 
 def _log_cable(rec: rr.RecordingStream, clock: _Clock, arrays: dict, color_by: str | None, critical: str | None,
-               extent: float, labels: Sequence[str], notes: list[str], method: str) -> ColorScale | None:
+               critical_text: str, extent: float, labels: Sequence[str], notes: list[str],
+               method: str) -> ColorScale | None:
     """The cable tube, its colours and scale, the points, the critical point and labels, tick by tick."""
     ticks = [m for m in clock.kept if m.cable is not None]
     if not ticks:
@@ -772,7 +788,7 @@ def _log_cable(rec: rr.RecordingStream, clock: _Clock, arrays: dict, color_by: s
             rec.log("/world/critical/pointer", rr.Arrows3D(origins=[tail], vectors=[tip - tail],
                                                            colors=[CRITICAL_LABEL_COLOR], radii=rr.Radius.ui_points(2.0)),
                     strict=True)
-            rec.log("/world/critical/label", rr.Points3D([tail], labels=[f"{critical}: critical point"],
+            rec.log("/world/critical/label", rr.Points3D([tail], labels=[critical_text],
                                                          colors=[CRITICAL_LABEL_COLOR], radii=rr.Radius.ui_points(4.0),
                                                          show_labels=True), strict=True)
             if segment_values is not None:

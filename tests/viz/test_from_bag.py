@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.viz.conftest import write_stl
+from tests.viz.conftest import REPO, write_stl
 from tests.viz.recording import NS, Recording, rotate, unpack_rgba
 from viz.cli import detect_source, main_view
 from viz.convert import convert_bag
@@ -134,6 +134,7 @@ def write_contract_bag(path: Path, mesh: Path, robot: bool = True, poi_text: boo
         for d, log in enumerate((WALL_NS + 500_000_000, WALL_NS + NS + 700_000_000, WALL_NS + 3 * NS)):
             fatigue = DiagnosticStatus(level=DiagnosticStatus.OK, name="cable_sim: fatigue", message="ok",
                                        values=[KeyValue(key="critical_point", value="elem1_top"),
+                                               KeyValue(key="predicted_life_h", value="7427.58"),
                                                KeyValue(key="method", value="goodman")])
             diag = DiagnosticArray(status=[fatigue])
             diag.header.stamp = _time(log + 1000)  # the node's wall clock
@@ -252,7 +253,7 @@ def test_bag_critical_point_and_legend(bag_rrd):
     ring = np.array(rec.rows("/world/critical/ring", "LineStrips3D:strips", static=False)[-1][1][0])
     np.testing.assert_allclose(ring[:-1].mean(axis=0), ticks[-1]["centre"][0], atol=1e-6)
     label = rec.rows("/world/critical/label", "Points3D:labels", static=False)[-1][1]
-    assert label == ["elem1_top: critical point"]
+    assert label == ["elem1_top: critical point, predicted life 7.43e+03 h (goodman)"]
     assert len(rec.rows("/legend/critical", "Points2D:positions", static=False)) == len(ticks)
     assert rec.static("/legend/scale", "field") == ["damage"]
     views = rec.views()
@@ -309,6 +310,49 @@ def test_bag_colour_by_markers_and_a_bare_mcap(bag_rrd, tmp_path):
     colors = rec.rows("/world/cable", "Capsules3D:colors", static=False)
     assert set(map(tuple, unpack_rgba(colors[-1][1])[:, :3])) == {(255, 255, 255)}
     assert "/legend/scale" not in rec.entities()
+
+
+REAL = Path(__file__).parent / "data" / "node_run2"
+
+
+def test_a_real_node_recording(tmp_path):
+    """Reference: a bag the node recorded here (``cable-sim-node`` fed 2 s of the paper scene's motion at
+    100 Hz by ``cable-sim-play``, then left running, data/node_run2): its own joint stamps and positions;
+    then the same bag with the contract's robot markers added (tests/viz/node_robot.py)."""
+    from ros_node.bag import read_messages
+
+    from tests.viz.node_robot import add_robot_markers
+
+    joints, ticks = {}, 0
+    for topic, _, _, msg in read_messages(REAL, ["/joint_states", "/cable/markers"]):
+        if topic == "/joint_states":
+            joints[msg.header.stamp.sec * NS + msg.header.stamp.nanosec] = msg.position[0]
+        else:
+            ticks += 1
+    first = min(joints)
+    result = convert_bag(REAL, tmp_path / "real.rrd")
+    rec = Recording(tmp_path / "real.rrd")
+    assert rec.name == "node_run2" and result.time_range == [0.0, pytest.approx(2.0)]
+    cable = rec.rows("/world/cable", "Capsules3D:translations", static=False)
+    stamps = [r[0] + first for r in cable]
+    assert set(stamps) <= set(joints)  # every 3-D frame is at one of the joint samples' stamps
+    assert stamps == sorted(set(stamps)) and result.frames < ticks  # advancing: the repeats at rest went
+    assert any("whose stamp did not advance" in n for n in result.notes)
+    strain = rec.rows("/plots/strain/elem1_top", "Scalars:scalars", static=False)
+    assert [r[0] for r in strain] == [r[0] for r in cable]  # the plot cursor and the 3-D view: one instant
+    assert rec.times("/log", "TextLog:text").max() <= 2.0 + 1e-9  # diagnostics on the input clock, not 1.8e9 s
+    assert any(n.startswith("robot: the bag has no robot markers") for n in result.notes)
+    # the node as the contract asks: robot markers with every tick
+    assert add_robot_markers(REAL, tmp_path / "with_robot", REPO / "scenes" / "paper_robot.toml") == ticks
+    result = convert_bag(tmp_path / "with_robot", tmp_path / "robot.rrd")
+    rec = Recording(tmp_path / "robot.rrd")
+    assert not any(n.startswith("robot:") for n in result.notes)
+    arm = rec.rows("/world/robot/arm/id1", "Transform3D:mat3x3", static=False)
+    assert len(arm) == result.frames
+    for t, mat in arm[:: max(1, len(arm) // 5)]:
+        q = joints[t + first]  # the arm turns about y by joint_1: its x axis goes to (cos q, 0, -sin q)
+        np.testing.assert_allclose(np.reshape(mat[0], (3, 3)).T[:, 0], [np.cos(q), 0, -np.sin(q)], atol=1e-6)
+    assert rec.rows("/world/robot/arm/id1/shape", "Capsules3D:lengths", static=False)[0][1] == [pytest.approx(0.6)]
 
 
 def test_bag_cut_short_keeps_its_finished_chunks(tmp_path):
