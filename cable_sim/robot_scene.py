@@ -228,11 +228,20 @@ class RobotParts:
 
     def link_segments(self, q, t):
         """World start/end points of every link's drawn segment, shape (L, 2, 3)."""
-        poses = self.link_poses(q, t)
-        ends = np.array([self.robot.links[n].length_hint if self.robot.links[n].length_hint
-                         is not None else np.zeros(3) for n in self.robot.order]).reshape(-1, 3)
-        p = poses[:, :3, 3]
-        return np.stack([p, p + np.einsum("lij,lj->li", poses[:, :3, :3], ends)], axis=1)
+        states = self.kin(t)
+        segs = []
+        for name in self.robot.order:
+            ln = self.robot.links[name]
+            a = self.anchors[name]
+            if a.kind == "frame":
+                st = states[name]
+                p, R = st.p, st.R
+            else:
+                R = a.rotation(q, t)
+                p = a.position(q, t)
+            end = ln.length_hint if ln.length_hint is not None else np.zeros(3)
+            segs.append([p, p + R @ end])
+        return np.array(segs)
 
 
 def attach_constraints(scene, parts, cable, q0):

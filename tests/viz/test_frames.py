@@ -185,3 +185,23 @@ def test_inline_links_give_segments_and_chains_give_gaps(tmp_path):
         np.testing.assert_allclose(f["cable"][0, 32], nodes[4], atol=1e-14)  # chain 1's end node
         np.testing.assert_allclose(f["cable"][0, 33], nodes[5], atol=1e-14)  # chain 2's first node
         assert f["link_names"].size == 0 and f["visual_kind"].size == 0
+
+
+def test_link_poses_of_a_dynamic_body(tmp_path):
+    """Reference: Robot.forward at the driven angle; a dynamic arm follows its drive to the constraint
+    tolerance (the README's prescribed-vs-dynamic check), so its pose from natural coordinates must too."""
+    from cable_sim.jobs import run_job
+    from cable_sim.scene import load_scene
+
+    job = run_job(load_scene(DATA.parents[2] / "scenes" / "paper_robot.toml",
+                             ["trajectory.repeat=1", "solver.dt=4e-3", "solver.error_estimate=none",
+                              "robot.mode='dynamic'", "scene.duration=1.2"]), life=False, frames=True)
+    job.frames.save(tmp_path / "f.npz")
+    parts = job.sim.extras["robot"]
+    assert not parts.prescribed["arm"]
+    with np.load(tmp_path / "f.npz") as f:
+        for i in (0, 150, len(f["t"]) - 1):
+            q = dict(zip(parts.trajectory.names, parts.trajectory(f["t"][i])[0], strict=True))
+            arm = parts.robot.forward(q)["arm"]
+            np.testing.assert_allclose(f["link_poses"][i, 1, :3, :3], arm.R, atol=1e-8)
+            np.testing.assert_allclose(f["link_poses"][i, 1, :3, 3], arm.p, atol=1e-8)
