@@ -37,7 +37,7 @@ Markers of ``cable/markers``, by namespace:
 - ``cable``: ``LINE_STRIP``, the centre line (points in the marker's pose), per-point
   ``colors``; ``scale.x`` the tube's diameter, m: the section's equivalent diameter
   ``2 sqrt(width height / pi)`` (the node sends the width today; the same for a round
-  cable, 13 % thinner for a square one). Drawn as a tube of capsules (:mod:`viz.geometry`).
+  cable, 11 % thinner for a square one). Drawn as a tube of capsules (:mod:`viz.geometry`).
 - ``poi``: ``SPHERE_LIST`` (or ``POINTS``), the points of interest in the order of the
   arrays' labels (or named by ``text``, comma separated).
 - ``robot``: one marker per link shape, stable ``id`` per shape, ``text`` the link name
@@ -47,10 +47,13 @@ Markers of ``cable/markers``, by namespace:
   edge lengths), ``CYLINDER`` (``scale.x`` the diameter, ``scale.z`` the length, along the
   pose's z), ``SPHERE`` (``scale.x`` the diameter), ``LINE_LIST`` / ``LINE_STRIP`` (the
   link skeleton in the pose's frame; ``scale.x`` the capsule diameter). ``package://``
-  names are not resolved here: the node resolves them (``cable_sim.visuals``). A mesh
-  that cannot be drawn is left out, and the recording says so once. A bag without robot
-  markers (today's node) is drawn without the robot, with a one-line note; the world axes
-  are always drawn.
+  names are not resolved here: the node resolves them (``cable_sim.visuals``). The robot
+  is drawn see-through (the colour's alpha is capped). A mesh that cannot be drawn is
+  left out, and the recording says so once. A bag without robot markers (today's node)
+  is drawn without the robot, with a one-line note; the world axes are always drawn.
+
+viz has no transform tree: a marker in a frame other than ``world`` is drawn as if it were
+in ``world``, with a note.
 
 Time
 ----
@@ -246,6 +249,8 @@ class BagContent:
         ``(when, level, text, status name, values dict)`` per status.
     scene : str or None
         The last ``cable/scene`` text.
+    frames_seen : set of str
+        Marker frame ids other than ``world`` (drawn as if they were ``world``).
     counts : dict of str to int
         Messages read per topic.
     """
@@ -260,6 +265,7 @@ class BagContent:
     diagnostics: list[tuple] = field(default_factory=list)
     scene: str | None = None
     counts: dict[str, int] = field(default_factory=lambda: defaultdict(int))
+    frames_seen: set[str] = field(default_factory=set)
 
     @property
     def name(self) -> str:
@@ -469,6 +475,8 @@ def _collect_markers(content: BagContent, topic: str, msg: Any, log_time: int) -
         return
     entry = _Markers(_when(topic, markers[0].header, log_time))
     for marker in markers:
+        if marker.header.frame_id not in ("", "world"):
+            content.frames_seen.add(marker.header.frame_id)
         if marker.ns == "cable" and marker.type == _LINE_STRIP and len(marker.points) >= 2:
             points, colors = _marker_points(marker)
             entry.cable = (points, colors, float(marker.scale.x))
@@ -617,6 +625,9 @@ def log_bag(
     main, more, groups, times = _log_plots(rec, content, clock, critical)
     if content.diagnostics:
         _log_diagnostics(rec, content.diagnostics, clock)
+    if content.frames_seen:
+        notes.append(f"markers: frame id(s) {', '.join(sorted(content.frames_seen))} drawn as 'world' "
+                     "(viz has no transform tree; the node publishes in world)")
     if clock.dropped:
         notes.append(f"time: {clock.dropped} output tick(s) whose stamp did not advance (the node repeating "
                      "its last state) were dropped")
