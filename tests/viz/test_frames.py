@@ -15,7 +15,7 @@ import pytest
 from cable_sim.robot import rpy_matrix
 from cable_sim.visuals import read_visuals, resolve_mesh, rpy_transform
 
-from tests.viz.conftest import DATA, write_stl, write_urdf_scene
+from tests.viz.helpers import DATA, write_stl, write_urdf_scene
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.viz.conftest import REPO, write_stl
+from tests.viz.helpers import REPO, write_stl
 from tests.viz.recording import NS, Recording, rotate, unpack_rgba
 from viz.cli import detect_source, main_view
 from viz.convert import convert_bag

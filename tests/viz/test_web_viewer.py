@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 
 from tests.viz.browser import CHROMIUM, open_viewer
-from tests.viz.conftest import REPO
+from tests.viz.helpers import REPO
 from viz.colormap import ColorScale, rainbow_hue_to_u
 from viz.convert import convert_outdir
 
