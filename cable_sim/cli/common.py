@@ -55,4 +55,4 @@ def write_outputs(out, summary, columns, frames=None):
     (out / "summary.json").write_text(dumps(summary, indent=2) + "\n")
     write_history(out / "history.csv", columns)
     if frames is not None:
-        frames.save(out / "frames.npz")
+        frames.save(out / "frames.npz", critical_point=summary.get("critical_point"))

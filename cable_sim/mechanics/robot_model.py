@@ -86,6 +86,21 @@ class RobotParts:
             raise RobotError(f"unknown link {link!r} (links: {', '.join(self.robot.order)})")
         return self.anchors[link]
 
+    def link_poses(self, q, t):
+        """World pose of every link frame, shape (L, 4, 4), in ``robot.order``.
+
+        Prescribed links from the kinematics, rigid bodies from their coordinates ``q``.
+        """
+        states = self.kin(t)
+        poses = np.tile(np.eye(4), (len(self.robot.order), 1, 1))
+        for i, name in enumerate(self.robot.order):
+            a = self.anchors[name]
+            if a.kind == "frame":
+                poses[i, :3, :3], poses[i, :3, 3] = states[name].R, states[name].p
+            else:
+                poses[i, :3, :3], poses[i, :3, 3] = a.rotation(q, t), a.position(q, t)
+        return poses
+
     def link_segments(self, q, t):
         """World start/end points of every link's drawn segment, shape (L, 2, 3)."""
         states = self.kin(t)

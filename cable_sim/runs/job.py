@@ -97,7 +97,8 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
             n_out = max(1, int(run_duration(scene, sim) / scene.solver.dt
                                / scene.solver.output_every))
             obs.append(FrameRecorder(sim, points, scene.fatigue.quantity,
-                                     stride=-(-n_out // max_frames)))
+                                     stride=-(-n_out // max_frames),
+                                     recovery=strain_recovery(scene)))
             rec["frames"] = obs[-1]
         rec["sim"] = sim
         return obs
