@@ -5,6 +5,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from cable_sim.io.jsonio import dumps
+from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
 from cable_sim.scene import SceneError, load_scene
 
 
@@ -13,8 +14,11 @@ def add_study_args(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene key (repeatable)")
-    p.add_argument("--quantity", choices=("life", "peak_strain", "tip"), default="life",
-                   help="quantity whose error is measured (default %(default)s)")
+    p.add_argument("--quantity", choices=("life", "peak_strain", "tip"),
+                   help="quantity whose error is measured (default: life for a scene with a "
+                   "[fatigue] section, else peak_strain)")
+    p.add_argument("--elements", help="comma-separated element kinds to compare (default: "
+                   "all; the scene's own is the 'elements' ladder)")
     p.add_argument("--levels", type=int, default=3,
                    help="rungs per ladder, refinements by 2 (default %(default)s)")
     p.add_argument("--tolerance", type=float, default=0.05,
@@ -31,17 +35,23 @@ def cmd_study(args):
     if args.levels < 2:
         raise SceneError("--levels must be at least 2")
     say = None if args.json else (lambda m: print(f"  running {m}", file=sys.stderr, flush=True))
-    rungs, refs = study.run_study(scene, args.quantity, args.levels, progress=say)
+    kinds = [k.strip() for k in args.elements.split(",")] if args.elements else None
+    for k in kinds or ():
+        if k not in ELEMENT_KINDS:
+            raise SceneError(f"--elements: unknown element kind {k!r} (known: "
+                             f"{', '.join(ELEMENT_KINDS)})")
+    quantity = args.quantity or study.default_quantity(scene)
+    rungs, refs = study.run_study(scene, quantity, args.levels, progress=say, elements=kinds)
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         study.write_csv(out / "study.csv", rungs)
-        study.plot(out / "study.png", rungs, args.quantity, args.tolerance)
+        study.plot(out / "study.png", rungs, quantity, args.tolerance)
     best = study.cheapest(rungs, args.tolerance)
     if args.json:
-        print(dumps({"quantity": args.quantity, "rungs": [asdict(r) for r in rungs],
+        print(dumps({"quantity": quantity, "rungs": [asdict(r) for r in rungs],
                      "references": refs, "tolerance": args.tolerance,
                      "cheapest": None if best is None else asdict(best)}))
     else:
-        print(study.format_study(rungs, refs, args.quantity, args.tolerance))
+        print(study.format_study(rungs, refs, quantity, args.tolerance))
     return 0

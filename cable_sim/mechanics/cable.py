@@ -75,12 +75,13 @@ class Cable:
 
     def __init__(self, chains, element, section, material, **options):
         cls = element_class(element)
-        nodes, conn, lengths, self.chains = [], [], [], []
+        nodes, conn, lengths, self.chains, widths = [], [], [], [], []
         first = 0
         for shape in chains:
             frac = cls.node_fractions(shape.elements)
             p, t, n1, n2 = shape.frames(frac * shape.length)
             nodes.append(cls.reference_vectors(p, t, n1, n2))
+            widths.append(n1)
             step = cls.nodes_per_element - 1
             starts = first + step * np.arange(shape.elements)
             conn.append(starts[:, None] + np.arange(cls.nodes_per_element)[None, :])
@@ -90,6 +91,9 @@ class Cable:
         self.shapes = list(chains)
         ref = np.concatenate(nodes)
         self.connectivity = np.concatenate(conn)
+        if "r_y" not in cls.vectors:
+            # no section vectors: the element is told where the section's width points
+            options["width_directions"] = np.concatenate(widths)
         self.element = cls(ref, self.connectivity, np.concatenate(lengths), section, material,
                            **options)
         el = self.element

@@ -30,11 +30,17 @@ class Model:
     parts : list
         Extra coordinate blocks (rigid bodies), each with ``offset``, ``n``, ``mass``,
         ``forces(q, v, t)`` and ``jacobians(q, v, t)``.
+    force_elements : list
+        Applied forces that depend on the state anywhere in q (springs, contact), each
+        with ``forces(q, v, t) -> Q`` (n,) and ``jacobians(q, v, t) -> (Q, rows, cols, K, C)``:
+        ``K = -dQ/dq`` and ``C = -dQ/dv`` as COO values on (rows, cols).
     """
 
-    def __init__(self, cable, q0, constraints=(), loads=None, parts=(), linear="auto"):
+    def __init__(self, cable, q0, constraints=(), loads=None, parts=(), linear="auto",
+                 force_elements=()):
         self.cable = cable
         self.parts = list(parts)
+        self.force_elements = list(force_elements)
         self.n = cable.n + sum(p.n for p in self.parts)
         self.q0 = np.asarray(q0, float).copy()
         self.constraints = list(constraints)
@@ -53,13 +59,15 @@ class Model:
         """Applied minus internal generalized forces ``Q``, shape (n,)."""
         nc = self.cable.n
         fint = self.cable.internal_force(q[:nc], v[:nc] if v is not None else None)
-        if not self.parts:
+        if not self.parts and not self.force_elements:
             return load_scale * self.loads - fint
         Q = load_scale * self.loads
         Q[:nc] -= fint
         for p in self.parts:
             sl = slice(p.offset, p.offset + p.n)
             Q[sl] += p.forces(q[sl], None if v is None else v[sl], t)
+        for fe in self.force_elements:
+            Q += fe.forces(q, v, t)
         return Q
 
     # --- constraints ---------------------------------------------------------------------
@@ -137,6 +145,10 @@ class Model:
                 Qp, Kp, Cp = p.jacobians(q[sl], None if v is None else v[sl], t)
                 Q[sl] += Qp
                 A[sl, sl] += ck * Kp + cc * Cp
+            for fe in self.force_elements:
+                Qf, r, c, Kf, Cf = fe.jacobians(q, v, t)
+                Q += Qf
+                np.add.at(A, (r, c), ck * Kf + cc * Cf)
             self._add_hessians(A, q, t, lam, ck)
             A[:n, n:] = J.T
             A[n:, :n] = J
@@ -156,6 +168,10 @@ class Model:
             k = len(c.cols)
             rows.append(np.repeat(c.cols, k)), cols.append(np.tile(c.cols, k))
             vals.append((ck * H).ravel())
+        for fe in self.force_elements:
+            Qf, r, c, Kf, Cf = fe.jacobians(q, v, t)
+            Q += Qf
+            rows.append(r), cols.append(c), vals.append(ck * Kf + cc * Cf)
         Kc = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                            shape=(n, n))
         Js = self.phi_q_sparse(q, t)

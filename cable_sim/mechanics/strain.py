@@ -111,7 +111,7 @@ class PointEvaluator:
     superconvergent; a chain of one element keeps the pointwise strain.
     """
 
-    def __init__(self, cable, points, recovery=False):
+    def __init__(self, cable, points, recovery=False, model=None):
         self.cable, self.points = cable, list(points)
         el = cable.element
         for p in self.points:
@@ -121,9 +121,37 @@ class PointEvaluator:
             if not (0.0 <= p.xi <= 1.0 and el.section.contains(p.y, p.z)):
                 raise ValueError(f"point {p.name}: xi must be in [0, 1] and (y, z) inside "
                                  "the section")
-        samples = self._samples(recovery)
+        samples = self._samples(recovery == "midpoint" or recovery is True)
         self._strain = el.strain_operator(samples[0], samples[1], samples[2], samples[3])
         self._weights = samples[4]             # (P, S): point strain = W @ sample strain
+        self._supports = (self._find_supports(model)
+                          if recovery == "reaction" and model is not None else [])
+
+    def _find_supports(self, model):
+        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, rows
+        and columns of every constraint acting on that r_x).  Their strain comes from the
+        support's reaction (``element.end_strain_from_reaction``)."""
+        cab, el = self.cable, self.cable.element
+        if not hasattr(el, "end_strain_from_reaction") or not cab.has_vector("r_x"):
+            return []
+        out = []
+        for i, p in enumerate(self.points):
+            chain = int(cab.element_chain[p.element])
+            first, count = cab.chains[chain]
+            node = int(cab.connectivity[p.element, 0 if p.xi == 0.0 else -1])
+            at_end = (p.xi == 0.0 and node == first) or (p.xi == 1.0 and node == first + count - 1)
+            if not at_end:
+                continue
+            rx = cab.vector_offset(cab.coords_per_node * node, "r_x") + np.arange(3)
+            acting, r = [], 0
+            for c in model.constraints:
+                pos = {int(col): j for j, col in enumerate(c.cols)}
+                if all(int(k) in pos for k in rx):
+                    acting.append((c, slice(r, r + c.m), [pos[int(k)] for k in rx]))
+                r += c.m
+            if acting:
+                out.append((i, 0 if p.xi == 0.0 else 1, acting))
+        return out
 
     def _samples(self, recovery):
         """Sample points (element, xi, y, z) and the weights (P, S) that combine them."""
@@ -157,10 +185,26 @@ class PointEvaluator:
                 W[i, j] = w
         return e_s, xi_s, y_s, z_s, W
 
-    def evaluate(self, q):
-        """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q."""
+    def evaluate(self, q, lam=None, v=None, t=0.0):
+        """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q
+        (with the multipliers ``lam`` and velocities ``v``, supported ends' strain from the
+        reaction when the evaluator was made with ``recovery = "reaction"``)."""
         el = self.cable.element
-        eps = self._strain(el.element_vectors(q[: self.cable.n]))
+        X = el.element_vectors(q[: self.cable.n])
+        eps = self._strain(X)
         eps = np.einsum("ps,sij->pij", self._weights, eps)
+        if self._supports and lam is not None:
+            V = None if v is None else el.element_vectors(v[: self.cable.n])
+            for i, end, acting in self._supports:
+                # the generalized force the supports apply to the cable: -phi_q^T lam
+                R = -sum(c.jac(q, t)[:, cols].T @ lam[rows] for c, rows, cols in acting)
+                p = self.points[i]
+                eps[i] = el.end_strain_from_reaction(X, [p.element], [end], R[None, :],
+                                                     [p.y], [p.z], V)[0]
+        if not el.torsion:
+            # a beam-theory element gives the fibre strain only; the fibre is in uniaxial
+            # stress, so it contracts by -nu eps and carries S_11 = E eps_11 alone
+            eps = eps.copy()
+            eps[:, 1, 1] = eps[:, 2, 2] = -el.material.poisson * eps[:, 0, 0]
         S = stress_from_strain(eps, el.material)
         return eps, S, counted_quantities(eps, S)

@@ -14,7 +14,7 @@ import numpy as np
 from cable_sim.io.tables import read_trajectory_csv
 from cable_sim.mechanics.bodies import NaturalBody
 from cable_sim.mechanics.cable import Cable, ChainShape
-from cable_sim.mechanics.constraints.bracket import bracket
+from cable_sim.mechanics.constraints.bracket import bracket, node_tie
 from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.constraints.dot import Anchor, Role, perpendiculars
 from cable_sim.mechanics.constraints.robot_joints import body_frame
@@ -249,22 +249,30 @@ def attachments(scene, parts, cable, q0):
 
 
 def junctions(scene, cable, q0, offset):
-    """Dummy bodies, their initial coordinates and constraints for ``[[cable_joints]]``:
-    each joins two chain ends through a small rigid body bracket-jointed to both (the
-    paper's cable-to-cable coupling); the ends must coincide in the reference shape."""
+    """Bodies, their initial coordinates and constraints for ``[[cable_joints]]``.
+
+    With section vectors (ancf3243, ancf3333) each joint is the paper's coupling: a small
+    rigid body bracket-jointed to both ends.  Without them (ancf_cable) a body's twist would
+    be a free mechanism, so the two ends are tied directly: equal positions and equal
+    tangents (the joined cable is one smooth cable there).  The ends must coincide in the
+    reference configuration.
+    """
     src = scene.path
     bodies, q_parts, cons = [], [], []
+    with_body = cable.has_vector("r_y")
     for i, j in enumerate(scene.cable_joints):
         oa, ob = cable.node_offset(*j.a), cable.node_offset(*j.b)
-        ra, rb = q0[oa: oa + 3], q0[ob: ob + 3]
-        gap = float(np.linalg.norm(ra - rb))
+        gap = float(np.linalg.norm(q0[oa: oa + 3] - q0[ob: ob + 3]))
         if gap > 1e-9:
             raise SceneError(f"{src}: cable_joints[{i}]: the two ends are {gap:.3g} m apart in "
                              "the reference configuration; they must coincide")
+        if not with_body:
+            cons.append(node_tie(cable, oa, ob, f"cable_joint{i}"))
+            continue
         R = _junction_axes(cable, q0, oa)
         body = NaturalBody(f"junction{i}", j.mass, j.inertia * np.eye(3), offset=offset)
         bodies.append(body)
-        q_parts.append(NaturalBody.coordinates(ra, R))
+        q_parts.append(NaturalBody.coordinates(q0[oa: oa + 3], R))
         offset += 12
     qfull = np.concatenate([q0] + q_parts) if q_parts else q0
     for i, (j, body) in enumerate(zip(scene.cable_joints, bodies)):
@@ -272,8 +280,7 @@ def junctions(scene, cable, q0, offset):
         cons.append(body_frame(body.offset, f"{body.name}.frame"))
         for side in ("a", "b"):
             off = cable.node_offset(*getattr(j, side))
-            con = bracket(anchor, cable, off, qfull, 0.0, f"cable_joint{i}.{side}")
-            cons.append(con)
+            cons.append(bracket(anchor, cable, off, qfull, 0.0, f"cable_joint{i}.{side}"))
     return bodies, q_parts, cons
 
 

@@ -89,7 +89,7 @@ class FrameRecorder:
                 mids += [Point(f"s{e}_{k}t", e, xi, 0.0, h / 2), Point(f"s{e}_{k}b", e, xi, 0.0, -h / 2)]
         self.points = list(points)
         # one evaluation a frame: the segment middles' surfaces, then the points of interest
-        self._fields = PointEvaluator(cab, mids + self.points, recovery)
+        self._fields = PointEvaluator(cab, mids + self.points, recovery, sim.model)
         self._n_mid = len(mids)
         self._seg_of = seg_of
         P = len(self.points)
@@ -128,7 +128,7 @@ class FrameRecorder:
         self.poi.append(pos[k: k + P])
         self.poi_axis.append(pos[k + P:])
         self.nodes.append(cab.node_positions(q).copy())
-        _, _, qty = self._fields.evaluate(state.q)
+        _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t)
         m = self._n_mid
         self.counted_tb.append(qty[self.quantity][:m].reshape(-1, 2))
         self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))

@@ -88,7 +88,7 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     def setup(sim):
         # the counted history at every step: output thinning must not thin the count
         obs = [PointRecorder(sim.cable, points, every_step=life,
-                             recovery=strain_recovery(scene))]
+                             recovery=strain_recovery(scene), model=sim.model)]
         rec["points"] = obs[0]
         if sim.robot is not None:
             obs.append(ReactionRecorder(sim))
@@ -109,7 +109,8 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         # the same points (by arc length) on the companion's mesh (mesh doubling refines it)
         companion["points"] = PointRecorder(sim.cable, scene_points(sim.scene),
                                             every_step=True,
-                                            recovery=strain_recovery(sim.scene))
+                                            recovery=strain_recovery(sim.scene),
+                                            model=sim.model)
         obs = [companion["points"]]
         if sim.robot is not None:
             companion["reactions"] = ReactionRecorder(sim)

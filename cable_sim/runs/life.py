@@ -47,10 +47,17 @@ def scene_points(scene):
     return pts
 
 
+#: ``cable.strain_recovery = "auto"``: each element kind's best recovery (README, Method)
+AUTO_RECOVERY = {"ancf3243": "midpoint", "ancf_cable": "reaction", "ancf3333": False}
+
+
 def strain_recovery(scene):
-    """Whether the points' strain is recovered from element mid-points (``cable.strain_recovery``)."""
+    """How the points' strain is recovered (``cable.strain_recovery``): False (pointwise),
+    ``"midpoint"`` or ``"reaction"`` (``cable_sim.mechanics.strain.PointEvaluator``)."""
     mode = scene.cable.strain_recovery
-    return (mode == "midpoint" or (mode == "auto" and scene.cable.element == "ancf3243"))
+    if mode == "auto":
+        return AUTO_RECOVERY[scene.cable.element]
+    return False if mode == "pointwise" else mode
 
 
 def make_curve(fat):

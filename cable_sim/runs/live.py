@@ -210,7 +210,8 @@ class LiveSimulation:
         md = self.sim.model
         st = solve_static(md, t=t)
         self.state = self.sim.stepper.initial_state(st.q, None, t)
-        self._rec = PointEvaluator(self.sim.cable, self.points, strain_recovery(self.scene))
+        self._rec = PointEvaluator(self.sim.cable, self.points, strain_recovery(self.scene),
+                                   self.sim.model)
         self._observe()
 
     def _restart(self, t_rel, q, why):
@@ -223,7 +224,8 @@ class LiveSimulation:
         self._install(t_rel)
 
     def _observe(self):
-        eps, S, qty = self._rec.evaluate(self.state.q)
+        st = self.state
+        eps, S, qty = self._rec.evaluate(st.q, st.lam, st.v, st.t)
         counted = qty[self.fat.quantity] * self.fat.stress_factor
         self._damage.push(counted[None, :])
         self.latest = {"t": self.state.t + self.t_start, "sim_t": self.state.t,

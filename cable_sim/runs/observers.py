@@ -41,14 +41,16 @@ class PointRecorder:
     points : list of cable_sim.mechanics.strain.Point
     every_step : bool
         Record at every step (the fatigue count), not only at output steps.
-    recovery : bool
-        Recover the strain from element mid-points (``PointEvaluator``).
+    recovery : False, "midpoint" or "reaction"
+        How the strain at the points is recovered (``PointEvaluator``).
+    model : cable_sim.mechanics.model.Model
+        Needed for ``"reaction"`` (the supports' multipliers).
     """
 
-    def __init__(self, cable, points, every_step=False, recovery=False):
+    def __init__(self, cable, points, every_step=False, recovery=False, model=None):
         self.cable, self.points = cable, list(points)
         self.every_step = every_step
-        self.evaluator = PointEvaluator(cable, self.points, recovery)
+        self.evaluator = PointEvaluator(cable, self.points, recovery, model)
         self.t, self.values = [], {k: [] for k in QUANTITIES}
 
     def evaluate(self, q):
@@ -56,7 +58,7 @@ class PointRecorder:
         return self.evaluator.evaluate(q)
 
     def __call__(self, sim, state):
-        _, _, qty = self.evaluator.evaluate(state.q)
+        _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t)
         self.t.append(state.t)
         for k, v in qty.items():
             self.values[k].append(v)

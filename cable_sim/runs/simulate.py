@@ -101,7 +101,8 @@ def installed_state(scene, sim):
     nv = md.cable.coords_per_node
     hold = NodeClamp(i, md.cable.element.vectors, q_hold[i: i + nv], FixedFrame(), 0.0,
                      "position", "hold", Role("hold", node=i))
-    held = Model(md.cable, md.q0, md.constraints + [hold], md.loads, md.parts)
+    held = Model(md.cable, md.q0, md.constraints + [hold], md.loads, md.parts,
+                 force_elements=md.force_elements)
     st = solve_static(held, t=0.0, first_increment=0.1)
     st.lam = st.lam[: md.m]
     return st

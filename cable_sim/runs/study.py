@@ -1,14 +1,19 @@
 """Work-precision study: error against run time over ladders of discretisations.
 
-The cheapest setting within a tolerance is judged on a rung's *total* error: its own
-plus the errors the scene's other settings carry (the coarsest rung of each other ladder).
-
 Each *variant* is a ladder of runs refining one setting by factors of 2 from the scene's
-own value: ``elements`` (mesh), ``dt`` (time step) and, when the material has nu > 0,
-``full_integration`` (the element's other stiffness integration, on the mesh ladder).
-A rung's error is measured against the ladder's reference: the Richardson extrapolation
-of its three finest rungs when their observed order p is in (0.5, 8)
-(``x* = x3 + (x3 - x2) / (2^p - 1)``), else the finest rung; the table says which.
+own value: ``elements`` (the mesh of the scene's element), ``<kind> elements`` (the same
+ladder with another element kind: one line per element on the work-precision plot) and
+``dt`` (the time step, dynamic scenes).
+
+Errors of the mesh ladders are measured against one reference common to every element (they
+converge to the same answer): the reference of the most converged ladder (the smallest
+relative change between its two finest rungs).  A ladder's reference is the Richardson
+extrapolation of its three finest rungs when their observed order p is in (0.5, 8)
+(``x* = x3 + (x3 - x2) / (2^p - 1)``), else its finest rung; the table says which.  The
+``dt`` ladder has its own reference (the time error).
+
+The cheapest setting within a tolerance is judged on a rung's *total* error: its own plus
+the time error the scene's step carries (the coarsest rung of the ``dt`` ladder).
 """
 
 import math
@@ -17,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
 from cable_sim.runs.job import run_job
 from cable_sim.scene import variant
 
@@ -40,6 +46,11 @@ class Rung:
     extra: dict = field(default_factory=dict)
 
 
+def default_quantity(scene):
+    """``life`` for a scene with fatigue data, else the peak strain at its points."""
+    return "life" if scene.fatigue_given else "peak_strain"
+
+
 def _quantity(job, quantity):
     s = job.summary
     if quantity == "tip":
@@ -48,46 +59,55 @@ def _quantity(job, quantity):
         disp = np.array(s["tip_position_m"]) - ref
         return float(np.linalg.norm(disp)), s["error_estimate"].get("tip_position_norm_m",
                                                                    float("nan"))
-    crit = s["critical_point"]
     if quantity == "life":
+        crit = s["critical_point"]
         m = job.life["methods"][0]
         life = s["life_repeats"][crit][m]
         est = s["error_estimate"].get("life_rel", float("nan")) * life
         return float(life), est
-    pt = next(p for p in s["points"] if p["name"] == crit)
-    return float(max(abs(pt["max"]), abs(pt["min"]))), float("nan")
+    # the largest |axial strain| at any point of interest over the run
+    strains = [np.max(np.abs(v)) for k, v in job.columns.items() if k.startswith("axial_strain:")]
+    return float(max(strains)), float("nan")
 
 
-def ladders(scene, levels=3):
-    """Variant name -> list of (setting key, value) from coarse to fine."""
+def ladders(scene, levels=3, elements=None):
+    """Variant name -> (scene changes of the variant, list of (key, value) coarse to fine).
+
+    ``elements``: the element kinds to compare (default: every kind; the scene's own is the
+    ``elements`` ladder).
+    """
     c, sv = scene.cable, scene.solver
-    out = {"elements": [("cable.elements", c.elements * 2**k) for k in range(levels)]}
+    kinds = list(ELEMENT_KINDS) if elements is None else list(elements)
+    mesh = [("cable.elements", c.elements * 2**k) for k in range(levels)]
+    out = {}
+    if c.element in kinds:
+        out["elements"] = ({}, mesh)
+    for kind in kinds:
+        if kind != c.element:
+            out[f"{kind} elements"] = ({"cable.element": kind, "cable.integration": "default",
+                                        "cable.strain_recovery": "auto"}, mesh)
     if scene.dynamic:
-        out["dt"] = [("solver.dt", sv.dt / 2**k) for k in range(levels)]
-    nu = c.youngs_modulus / (2 * c.shear_modulus) - 1
-    if abs(nu) > 1e-12:
-        other = "full" if c.integration == "poisson_split" else "poisson_split"
-        out[f"{other}_integration"] = [("cable.elements", c.elements * 2**k)
-                                       for k in range(levels)]
+        out["dt"] = ({}, [("solver.dt", sv.dt / 2**k) for k in range(levels)])
     return out
 
 
-def run_study(scene, quantity="life", levels=3, progress=None):
+def run_study(scene, quantity=None, levels=3, progress=None, elements=None):
     """Run every ladder; returns (rungs, references) with errors and observed orders."""
+    quantity = quantity or default_quantity(scene)
     if quantity not in QUANTITIES:
         raise ValueError(f"quantity must be one of {QUANTITIES}")
-    base = scene
-    life = quantity != "tip"
+    life = quantity == "life"
     rungs, refs = [], {}
     # Warm-up (compiled kernels, imports) so the first rung's time is not inflated.
     warm = {"solver.error_estimate": "none"}
     if scene.dynamic:
         warm.update({"scene.duration": 10 * scene.solver.dt, "trajectory.repeat": 1})
-    run_job(variant(base, warm), life=False)
-    for name, ladder in ladders(scene, levels).items():
-        sc0 = base
-        if name.endswith("_integration"):
-            sc0 = variant(base, {"cable.integration": name.replace("_integration", "")})
+    plan = ladders(scene, levels, elements)
+    for changes, _ in plan.values():
+        run_job(variant(scene, {**changes, **warm}), life=False)
+    rows = {}
+    for name, (changes, ladder) in plan.items():
+        sc0 = variant(scene, changes) if changes else scene
         row = []
         for key, value in ladder:
             sc = variant(sc0, {key: value})
@@ -99,7 +119,15 @@ def run_study(scene, quantity="life", levels=3, progress=None):
             q, est = _quantity(job, quantity)
             row.append(Rung(name, key, value, job.summary["run_time_s"], q, est,
                             extra={"total_wall_s": wall}))
+        rows[name] = row
         refs[name] = _reference(row)
+    mesh = [n for n in rows if n != "dt"]
+    if mesh:
+        best = min(mesh, key=lambda n: _last_change(rows[n]))
+        common = dict(refs[best], ladder=best)
+        for n in mesh:
+            refs[n] = common
+    for name, row in rows.items():
         for r in row:
             r.reference = refs[name]["value"]
             r.error = abs(r.quantity - r.reference) / max(abs(r.reference), 1e-300)
@@ -107,14 +135,18 @@ def run_study(scene, quantity="life", levels=3, progress=None):
             if a.error > 0 and b.error > 0:
                 b.order = math.log2(a.error / b.error)
         rungs += row
-    # A rung refines one setting; its other settings stay at the scene's own values, whose
-    # errors (the coarsest rung of each other ladder) add to its own.
-    base_err = {v: next(r.error for r in rungs if r.variant == v) for v in refs}
+    # the scene's step carries its time error into every mesh rung (and vice versa: the
+    # scene's own mesh error into every dt rung)
+    time_err = rows["dt"][0].error if "dt" in rows else 0.0
+    mesh_err = rows["elements"][0].error if "elements" in rows else 0.0
     for r in rungs:
-        r.total_error = r.error + sum(e for v, e in base_err.items()
-                                      if v != r.variant and not v.endswith("_integration")
-                                      and not r.variant.endswith("_integration"))
+        r.total_error = r.error + (mesh_err if r.variant == "dt" else time_err)
     return rungs, refs
+
+
+def _last_change(row):
+    x = [r.quantity for r in row]
+    return abs(x[-1] - x[-2]) / max(abs(x[-1]), 1e-300) if len(x) > 1 else math.inf
 
 
 def _reference(row):
@@ -140,17 +172,24 @@ def format_study(rungs, refs, quantity, tolerance=None):
     """The study's table (one row per rung)."""
     lines = [f"work-precision study of {quantity} (errors relative to the reference; "
              "'estimate' is the run's own error_estimate)",
-             f"{'variant':<20}{'setting':<18}{'value':>10}{'wall s':>9}{'quantity':>13}"
+             f"{'variant':<22}{'setting':<16}{'value':>10}{'wall s':>9}{'quantity':>13}"
              f"{'error':>10}{'total':>10}{'order':>7}{'estimate':>10}"]
     for r in rungs:
         est = r.error_estimate / abs(r.reference) if r.reference else float("nan")
-        lines.append(f"{r.variant:<20}{r.setting:<18}{r.value:>10.4g}{r.wall_s:>9.2f}"
+        lines.append(f"{r.variant:<22}{r.setting:<16}{r.value:>10.4g}{r.wall_s:>9.2f}"
                      f"{r.quantity:>13.5g}{r.error:>10.2e}{r.total_error:>10.2e}"
                      f"{r.order:>7.2f}{est:>10.2e}")
+    shown = set()
     for v, ref in refs.items():
-        lines.append(f"reference for {v}: {ref['value']:.6g} ({ref['method']}"
-                     + (f", observed order {ref['order']:.2f})" if ref["method"] == "richardson"
-                        else ")"))
+        key = (ref["value"], ref.get("ladder"))
+        if key in shown:
+            continue
+        shown.add(key)
+        users = [u for u, rf in refs.items() if (rf["value"], rf.get("ladder")) == key]
+        lines.append(f"reference for {', '.join(users)}: {ref['value']:.6g} ({ref['method']}"
+                     + (f", observed order {ref['order']:.2f}" if ref["method"] == "richardson"
+                        else "")
+                     + (f", of the {ref['ladder']} ladder" if "ladder" in ref else "") + ")")
     if tolerance is not None:
         best = cheapest(rungs, tolerance)
         lines.append(f"cheapest setting within {100 * tolerance:g} %: " +
@@ -184,12 +223,15 @@ def plot(path, rungs, quantity, tolerance=None):
         rr = [r for r in rungs if r.variant == v and r.error > 0]
         if rr:
             ax.loglog([r.wall_s for r in rr], [r.error for r in rr], "o-", label=v)
+            for r in rr:
+                ax.annotate(f"{r.value:g}", (r.wall_s, r.error), fontsize=6,
+                            textcoords="offset points", xytext=(3, 3))
             drawn += 1
     if tolerance:
         ax.axhline(tolerance, color="grey", ls="--", lw=0.8, label=f"tolerance {tolerance:g}")
     ax.set_xlabel("run time, s")
     ax.set_ylabel(f"relative error of {quantity}")
-    ax.set_title("work-precision")
+    ax.set_title("work-precision (points: elements or dt)")
     ax.grid(True, which="both", lw=0.3)
     ax.legend()
     fig.tight_layout()

@@ -36,7 +36,10 @@ class CableSpec:
 
     length: float = key("float", REQUIRED, "reference length, m", positive=True)
     elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
-    element: str = key("str", "ancf3243", "element kind", tuple(ELEMENT_KINDS))
+    element: str = key("str", "ancf_cable", "element kind: ancf_cable (position and tangent "
+                       "a node; no twist: the cheapest for a given bending-strain accuracy), "
+                       "ancf3333 (three nodes with section vectors: torsion and the full "
+                       "strain tensor), ancf3243 (the paper's element)", tuple(ELEMENT_KINDS))
     section: str = key("str", "rectangle", "cross-section shape", ("rectangle", "circle",
                                                                    "annulus"))
     width: float = key("float", 0.0, "rectangle: size along the section's y (width), m",
@@ -56,9 +59,10 @@ class CableSpec:
                            ("default",) + tuple(sorted({i for v in INTEGRATIONS.values()
                                                         for i in v})))
     strain_recovery: str = key("str", "auto", "strain at the points: pointwise from the "
-                               "element, or recovered from element mid-points (auto: "
-                               "midpoint for ancf3243, pointwise otherwise)",
-                               ("auto", "pointwise", "midpoint"))
+                               "element, recovered from element mid-points, or at a held "
+                               "cable end from the support's reaction (auto: midpoint for "
+                               "ancf3243, reaction for ancf_cable, pointwise for ancf3333)",
+                               ("auto", "pointwise", "midpoint", "reaction"))
     curvature: float = key("float", 0.0, "reference (stress-free) curvature, 1/m: an arc from "
                            "origin starting along axis, bending towards axis x width")
     origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")

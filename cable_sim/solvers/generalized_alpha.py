@@ -89,7 +89,8 @@ class GeneralizedAlpha:
         # The fully compiled step: cable-only models with linear constraints, dense algebra,
         # an element with a compiled force kernel.
         self._kernel = model.cable.element.kernel
-        self._fused = (self.compiled and not model.parts and not model.sparse
+        self._fused = (self.compiled and not model.parts and not model.force_elements
+                       and not model.sparse
                        and model.linear_constraints and newton == "modified"
                        and self._kernel is not None)
         self.rho_inf = rho_inf

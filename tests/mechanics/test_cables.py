@@ -36,38 +36,42 @@ error_estimate = "none"
 """
 
 
-def _scene(tmp_path, kind="static", x2=0.15):
+def _scene(tmp_path, kind="static", x2=0.15, element="ancf3243"):
     p = tmp_path / "two.toml"
     p.write_text(TWO.format(kind=kind, x2=x2))
-    return load_scene(p)
+    return load_scene(p, [f"cable.element=\"{element}\""])
 
 
-def test_two_cables_joined_through_a_dummy_body_bend_like_one(tmp_path):
+@pytest.mark.parametrize("element, bodies", [("ancf3243", 1), ("ancf_cable", 0)])
+def test_two_cables_joined_bend_like_one(tmp_path, element, bodies):
     """Reference: q L^4 / (8 E I) and the same cantilever as one 8-element cable; the
-    paper's cable-to-cable coupling (a dummy body bracket-jointed to both ends) must carry
-    moment and shear: the joined cable sags within 0.5 % of the continuous one."""
-    two, sim, _ = simulate(_scene(tmp_path))
+    paper's cable-to-cable coupling (a dummy body bracket-jointed to both ends; for an
+    element without section vectors, equal positions and tangents) must carry moment and
+    shear: the joined cable sags within 0.5 % of the continuous one."""
+    two, sim, _ = simulate(_scene(tmp_path, element=element))
     one, _, _ = simulate(load_scene(tmp_path.parent / tmp_path.name / "two.toml",
                                     ["cables=[]", "cable_joints=[]", "cable.length=0.3",
-                                     "cable.elements=8"]))
+                                     "cable.elements=8", f"cable.element=\"{element}\""]))
     w_two, w_one = -two["tip_position_m"][2], -one["tip_position_m"][2]
     w_ref = RHO * W * H * 9.81 * L**4 / (8 * E * I_BEND)
     assert len(sim.cable.chains) == 2 and sim.cable.n_elements == 8
-    assert len(sim.model.parts) == 1            # the dummy body
+    assert len(sim.model.parts) == bodies       # the dummy body, or none
     assert w_two == pytest.approx(w_one, rel=5e-3)
     assert w_two == pytest.approx(w_ref, rel=0.01)
     assert two["max_constraint_violation"] < 1e-9
 
 
-def test_joined_cables_swing_dynamically(tmp_path):
+@pytest.mark.parametrize("element", ["ancf3243", "ancf_cable"])
+def test_joined_cables_swing_dynamically(tmp_path, element):
     """The joined cable released under gravity moves as one (tip close to the continuous
     cable's after 0.3 s) and keeps the joint closed."""
-    two, sim, st = simulate(_scene(tmp_path, "dynamic"))
+    two, sim, st = simulate(_scene(tmp_path, "dynamic", element=element))
     one, _, _ = simulate(load_scene(tmp_path / "two.toml", ["cables=[]", "cable_joints=[]",
                                                             "cable.length=0.3",
-                                                            "cable.elements=8"]))
+                                                            "cable.elements=8",
+                                                            f"cable.element=\"{element}\""]))
     assert np.allclose(two["tip_position_m"], one["tip_position_m"], atol=1e-4)
-    a, b = 12 * 4, 12 * 5
+    a, b = sim.cable.node_offset(0, "end"), sim.cable.node_offset(1, "start")
     assert np.linalg.norm(st.q[a: a + 3] - st.q[b: b + 3]) < 1e-9
 
 

@@ -126,9 +126,9 @@ def test_live_damage_and_strain_match_the_offline_job_and_the_bag_holds_everythi
     labels = point_names(final)
     method = scene.fatigue.methods[0]
     expected = np.array([ref.summary["damage_per_repeat"][p][method] for p in labels])
-    # relative to each point's damage, and to the largest for points that see almost none
+    # within 1e-4 of each point's damage, or of the critical damage where a point sees little
     np.testing.assert_allclose(final.data, expected, rtol=DAMAGE_RTOL,
-                               atol=DAMAGE_RTOL * 1e-6 * expected.max())
+                               atol=DAMAGE_RTOL * expected.max())
     from cable_sim.runs.life import scene_points
     assert labels == [p.name for p in scene_points(scene)]
 

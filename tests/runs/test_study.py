@@ -16,8 +16,9 @@ def test_static_cantilever_converges_at_the_elements_theoretical_order():
     the axis, so its bending (like a shear-deformable element with a linear rotation
     field) converges at order 2 in h; the observed order of the tip deflection under
     gravity must be 2 +- 0.15, and the reference is Richardson-extrapolated."""
-    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml", ["cable.elements=2"])
-    rungs, refs = study.run_study(scene, "tip", levels=4)
+    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml",
+                       ["cable.elements=2", "cable.element=\"ancf3243\""])
+    rungs, refs = study.run_study(scene, "tip", levels=4, elements=["ancf3243"])
     orders = [r.order for r in rungs if np.isfinite(r.order)]
     print("\nobserved orders:", [f"{o:.3f}" for o in orders])
     assert refs["elements"]["method"] == "richardson"
@@ -32,13 +33,14 @@ def test_static_cantilever_converges_at_the_elements_theoretical_order():
 def test_error_estimate_within_factor_3_of_the_studys_true_error(scene_name, variant, method):
     """The per-run error_estimate against the error the study measures on the ladder that
     refines what the estimate measures (absolute errors)."""
-    ov = [f"solver.error_estimate=\"{method}\""]
+    # ancf3243: its tip deflection converges as h^2 (ancf_cable's is nodally exact in statics)
+    ov = [f"solver.error_estimate=\"{method}\"", "cable.element=\"ancf3243\""]
     if "swing" in scene_name:
         # mid-swing, with Newton converged far below the time-discretization error (at the
         # end of the ring-down that error is ~1e-9 m, the size of Newton's tolerance)
         ov += ["scene.duration=0.5", "solver.tol=1e-12", "solver.constraint_tol=1e-12"]
     scene = load_scene(ROOT / "scenes" / scene_name, ov)
-    rungs, _ = study.run_study(scene, "tip", levels=3)
+    rungs, _ = study.run_study(scene, "tip", levels=3, elements=["ancf3243"])
     base = next(r for r in rungs if r.variant == variant)
     ratio = base.error_estimate / abs(base.quantity - base.reference)
     print(f"\n{scene_name}: estimate / true error = {ratio:.3f}")
@@ -46,13 +48,13 @@ def test_error_estimate_within_factor_3_of_the_studys_true_error(scene_name, var
 
 
 def test_plot_is_a_png_with_one_line_per_variant(tmp_path):
-    """The plot file is a valid PNG (signature, decodes) with one line per variant."""
+    """The plot file is a valid PNG (signature, decodes) with one line per element kind."""
     from PIL import Image
-    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml",
-                       ["cable.elements=2", "cable.shear_modulus=1.5e8"])   # nu > 0: 2 variants
-    rungs, _ = study.run_study(scene, "tip", levels=3)
-    n = study.plot(tmp_path / "study.png", rungs, "tip", 0.05)
-    assert n == 2 == len({r.variant for r in rungs})
+    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml", ["cable.elements=2"])
+    rungs, refs = study.run_study(scene, "peak_strain", levels=3)
+    n = study.plot(tmp_path / "study.png", rungs, "peak_strain", 0.05)
+    assert n == 3 == len({r.variant for r in rungs})       # one line per element kind
+    assert len({rf["value"] for rf in refs.values()}) == 1   # one common reference
     raw = (tmp_path / "study.png").read_bytes()
     assert raw[:8] == b"\x89PNG\r\n\x1a\n"
     img = Image.open(tmp_path / "study.png")

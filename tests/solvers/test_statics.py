@@ -93,4 +93,4 @@ def test_position_and_axis_clamp_of_a_sectioned_element_is_a_scene_error(tmp_pat
     from pathlib import Path
     swing = Path(__file__).resolve().parents[2] / "scenes" / "cantilever_gravity.toml"
     with pytest.raises(SceneError, match="mechanism"):
-        load_scene(swing, ["clamp.mode=\"position_axis\""])
+        load_scene(swing, ["clamp.mode=\"position_axis\"", "cable.element=\"ancf3243\""])

@@ -91,3 +91,47 @@ class FrameBracket(Bracket):
         g[:3] = st.p + st.R @ self.point_local
         self._rows_t, self._rows_cache = t, (B, g)
         return B, g
+
+
+class NodeTie:
+    """Two cable nodes held together: equal positions and equal tangents ``r_x`` (6 linear
+    rows), for joining chains of an element without section vectors."""
+
+    linear = True
+    constant_B = True
+
+    def __init__(self, cols_a, cols_b, name):
+        self.name, self.role = name, Role("junction")
+        self.cols = np.concatenate([cols_a, cols_b])
+        self.m = len(cols_a)
+        self._B = np.hstack([np.eye(self.m), -np.eye(self.m)])
+        self._g = np.zeros(self.m)
+        self.names = [f"{name}.{v}.{c}" for v in ("r", "r_x") for c in "xyz"]
+
+    def linear_rows(self, t):
+        """``(B, g)`` with ``phi = B q[cols] - g``."""
+        return self._B, self._g
+
+    def phi(self, q, t):
+        """Position and tangent gaps."""
+        return self._B @ q[self.cols]
+
+    def jac(self, q, t):
+        """d phi / d q[cols] (constant)."""
+        return self._B
+
+    def gamma(self, q, v, t):
+        """Linear and time-independent: zero."""
+        return self._g
+
+    def hess(self, q, t, lam):
+        """Linear in q."""
+        return None
+
+
+def node_tie(cable, off_a, off_b, name):
+    """A ``NodeTie`` of the nodes at coordinate offsets ``off_a`` and ``off_b``."""
+    def cols(off):
+        return np.concatenate([off + np.arange(3),
+                               cable.vector_offset(off, "r_x") + np.arange(3)])
+    return NodeTie(cols(off_a), cols(off_b), name)
