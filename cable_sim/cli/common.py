@@ -3,8 +3,6 @@
 from pathlib import Path
 
 from cable_sim.io.errors import InputError
-from cable_sim.io.jsonio import dumps
-from cable_sim.io.tables import write_history
 from cable_sim.scene import load_scene
 
 
@@ -26,16 +24,32 @@ def add_scene_args(p):
 
 
 def bag_samples(path, topic):
-    """Joint samples (t, names, positions, velocities) of a bag's topic (the ROS node's
-    bag reader; an unreadable bag is an error naming it)."""
+    """Joint samples (t, names, positions, velocities, source) of a bag's topic (the ROS
+    node's bag reader).  Whatever the reader raises on a missing, damaged or truncated bag
+    is one error naming the bag (exit 2); its warnings (a bag not closed) join the message,
+    or become one line on stderr when the bag could still be read."""
+    import sys
+    import warnings
     from ros_node.bag import read_joint_samples
-    try:
-        s = read_joint_samples(path, topic)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such bag") from None
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: {exc}") from None
-    return s.t, list(s.names), s.positions, s.velocities
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        warnings.simplefilter("ignore", DeprecationWarning)   # a library's, not the bag's
+        try:
+            s = read_joint_samples(path, topic)
+        except FileNotFoundError:
+            raise InputError(f"{path}: no such bag") from None
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # noqa: BLE001 - a damaged file can fail in any library
+            why = " ".join(str(w.message) for w in caught)
+            damaged = f"the bag is truncated or damaged ({why}); " if why else ""
+            detail = " ".join(str(exc).replace(f"{path}: ", "").split()) or "no detail"
+            raise InputError(f"{path}: {damaged}cannot read topic {topic!r}: "
+                             f"{type(exc).__name__ + ': ' if not isinstance(exc, (OSError, ValueError)) else ''}"
+                             f"{detail}") from None
+    for w in caught:
+        print(f"cable-sim: warning: {path}: {w.message}", file=sys.stderr)
+    return s.t, list(s.names), s.positions, s.velocities, f"{path} {topic}"
 
 
 def scene_and_samples(args):
@@ -47,12 +61,3 @@ def scene_and_samples(args):
     if scene.trajectory.bag:
         return scene, bag_samples(scene.trajectory.bag, scene.trajectory.topic)
     return scene, None
-
-
-def write_outputs(out, summary, columns, frames=None):
-    """``summary.json``, ``history.csv`` (and ``frames.npz``) in ``out``."""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(dumps(summary, indent=2) + "\n")
-    write_history(out / "history.csv", columns)
-    if frames is not None:
-        frames.save(out / "frames.npz")

@@ -3,7 +3,8 @@
 import tempfile
 from pathlib import Path
 
-from cable_sim.cli.common import scene_and_samples, write_outputs
+from cable_sim.cli.common import scene_and_samples
+from cable_sim.cli.outputs import OutputFolder, check_writable_file, result_files
 from cable_sim.io.jsonio import dumps
 
 
@@ -14,20 +15,44 @@ def print_summary(summary):
     print(f"scene            {summary['scene']} ({summary['kind']})")
     print(f"run time         {summary['run_time_s']:.3f} s for {summary['simulated_time_s']:g} s "
           f"simulated, {summary['steps']} steps, {summary['newton_iterations']} Newton iterations")
+    if "trajectory" in summary:
+        print(f"trajectory       {summary['trajectory']['text']}")
     print(f"tip position     [{tip[0]:.6g}, {tip[1]:.6g}, {tip[2]:.6g}] m (world)")
-    if "tip_position_norm_m" in err:
-        extra = ""
-        if "life_rel" in err:
-            extra = f"; life at {err['life_point']} ~{100 * err['life_rel']:.2g} %"
-        print(f"error estimate   {err['tip_position_norm_m']:.3g} m{extra} ({err['method']}, "
-              f"companion {err['companion_run_time_s']:.3f} s)")
-    else:
-        print(f"error estimate   {err.get('error', err['method'])}")
+    print(f"error estimate   {format_estimate(err)}")
     print(f"max |phi|        {summary['max_constraint_violation']:.3g}")
+    print(f"peak strain      {summary['peak_strain']['value']:.3g} at "
+          f"{summary['peak_strain']['point']} (t = {summary['peak_strain']['t']:.4g} s; "
+          f"limit solver.max_strain = {summary['peak_strain']['limit']:g})")
+    for w in summary.get("warnings", []):
+        print(f"warning          {w}")
     for jn, r in summary.get("joint_reactions", {}).items():
         d = f", drive {r['peak_drive_torque']:.4g}" if "peak_drive_torque" in r else ""
+        e = ""
+        if "drive" in err.get("reactions_rel", {}).get(jn, {}):
+            e = f" (~{100 * err['reactions_rel'][jn]['drive']:.2g} %)"
         print(f"joint {jn:<10} peak force {r['peak_force_N']:.4g} N, torque "
-              f"{r['peak_torque_Nm']:.4g} N m{d}")
+              f"{r['peak_torque_Nm']:.4g} N m{d}{e}")
+
+
+def format_estimate(err):
+    """One line of the error estimate: of what the scene is about (life, reactions, a
+    free tip), never a held tip's zero."""
+    if "error" in err:
+        return err["error"]
+    if err["method"] == "none":
+        return "none (solver.error_estimate = none)"
+    parts = []
+    if err.get("life_rel") is not None:
+        parts.append(f"life at {err['life_point']} ~{100 * err['life_rel']:.2g} %")
+    rr = [(jn, v["drive"]) for jn, v in err.get("reactions_rel", {}).items() if "drive" in v]
+    if rr:
+        jn, v = max(rr, key=lambda x: x[1])
+        parts.append(f"drive torque of {jn} ~{100 * v:.2g} %")
+    if not err.get("tip_held", False):
+        parts.append(f"tip {err['tip_position_norm_m']:.3g} m")
+    if not parts:
+        parts.append("the tip is held (no free quantity to estimate)")
+    return f"{'; '.join(parts)} ({err['method']}, companion {err['companion_run_time_s']:.3f} s)"
 
 
 def _job(args, life):
@@ -38,11 +63,16 @@ def _job(args, life):
                    progress=not (args.quiet or args.json))
 
 
+def _files(job):
+    from cable_sim.runs.job import history_units
+    return result_files(job.summary, job.columns, history_units(job), job.frames)
+
+
 def cmd_run(args):
     """``cable-sim run``."""
-    job = _job(args, life=False)
-    if args.out:
-        write_outputs(args.out, job.summary, job.columns, job.frames)
+    with OutputFolder(args.out) as out:
+        job = _job(args, life=False)
+        out.commit(_files(job))
     if args.json:
         print(dumps(job.summary))
     else:
@@ -53,22 +83,23 @@ def cmd_run(args):
 def cmd_life(args):
     """``cable-sim life``."""
     from cable_sim.runs.life import format_table
-    job = _job(args, life=True)
-    summary, columns = job.summary, job.columns
-    if args.out:
-        write_outputs(args.out, summary, columns, job.frames)
+    if args.rerun:
+        check_writable_file(args.rerun, "--rerun")
+    with OutputFolder(args.out) as out:
+        job = _job(args, life=True)
+        out.commit(_files(job))
     if args.rerun:
         from viz.convert import write_rrd_from_run
         if args.out:
             write_rrd_from_run(args.out, args.rerun)
         else:
             with tempfile.TemporaryDirectory() as tmp:
-                write_outputs(Path(tmp), summary, columns, job.frames)
+                OutputFolder(tmp).commit(_files(job))
                 write_rrd_from_run(Path(tmp), args.rerun)
     if args.json:
-        print(dumps(summary))
+        print(dumps(job.summary))
     else:
-        print_summary(summary)
+        print_summary(job.summary)
         print()
-        print(format_table(job.life, job.scene.fatigue.quantity))
+        print(format_table(job.life, job.scene.fatigue.quantity, job.summary))
     return 0
