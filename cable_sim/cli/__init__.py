@@ -67,9 +67,15 @@ def parser():
 
 def main(argv=None):
     """Entry point: parse, run, and turn known errors into one line and an exit status."""
+    import warnings
+    import numpy as np
     args = parser().parse_args(argv)
     try:
-        return args.func(args)
+        # overflow in a run that then fails is reported by its one-line error, not by
+        # numpy's warnings first
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return args.func(args)
     except InputError as exc:
         print(f"cable-sim: error: {exc}", file=sys.stderr)
         return 2

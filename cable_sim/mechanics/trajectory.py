@@ -7,9 +7,12 @@ Interpolation (stated end conditions):
   zero (rest-to-rest moves, what a robot's point-to-point program does); accelerations at
   waypoints are zero.  The result is C2, and a cycle that starts and ends at rest repeats
   seamlessly.
-* ``cubic``: ``scipy.interpolate.CubicSpline``; ``bc_type="clamped"`` (zero end
-  velocities), or ``"periodic"`` when the trajectory repeats (first and last waypoints must
-  then be equal).  C2 inside one cycle.
+* ``cubic``: ``scipy.interpolate.CubicSpline`` through the samples (C2): ``"periodic"``
+  when the trajectory repeats (first and last samples must then be equal), else the end
+  velocities given with the samples, or zero (``"clamped"``) without them.
+* ``auto`` (the scene's default): ``quintic`` for sparse waypoints (samples at least
+  ``DENSE_INTERVAL`` apart, a point-to-point program), ``cubic`` for dense samples (a
+  recording: a rest-to-rest move between every 10 ms sample would stop the arm at each).
 
 A trajectory repeats as a cycle ``repeat`` times; life prediction counts in repeats.
 """
@@ -20,6 +23,30 @@ from dataclasses import dataclass
 import numpy as np
 
 from cable_sim.io.errors import InputError
+
+
+#: Median sample interval (s) below which ``auto`` interpolates with a cubic spline through
+#: the samples (a recording) instead of rest-to-rest quintic moves (waypoints).
+DENSE_INTERVAL = 0.1
+
+
+def resolve_interpolation(interpolation, t):
+    """``quintic`` or ``cubic`` for the samples at times ``t`` (``auto`` picks by spacing)."""
+    if interpolation != "auto":
+        return interpolation
+    t = np.asarray(t, float)
+    return "cubic" if len(t) > 2 and float(np.median(np.diff(t))) < DENSE_INTERVAL else "quintic"
+
+
+def describe(traj, source):
+    """One line saying what a trajectory is and how it is interpolated and repeated."""
+    how = {"quintic": ("rest-to-rest quintic moves between waypoints" if traj.velocities is None
+                       else "quintic moves through the given velocities"),
+           "cubic": "a cubic spline through the samples (C2)"}[traj.interpolation]
+    rep = (f"repeated {traj.repeat} times (trajectory.repeat; the last repeat is counted)"
+           if traj.repeat > 1 else "run once (trajectory.repeat = 1)")
+    return (f"{source}: {len(traj.t)} samples over {traj.cycle_time:g} s, {how}, {rep}; "
+            f"life in repeats of this {traj.cycle_time:g} s cycle")
 
 
 class TrajectoryError(InputError):
@@ -119,11 +146,25 @@ class Trajectory:
     velocities: np.ndarray = None
     interpolation: str = "quintic"
     repeat: int = 1
+    source: str = "trajectory"
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float) - float(self.t[0])
         self.positions = np.asarray(self.positions, float)
         self.cycle_time = float(self.t[-1])
+        if self.interpolation == "auto":
+            self.interpolation = resolve_interpolation("auto", self.t)
+        if self.repeat > 1:
+            span = np.ptp(self.positions, axis=0)
+            gap = np.abs(self.positions[-1] - self.positions[0])
+            bad = np.where(gap > 1e-6 * np.maximum(span, 1.0))[0]
+            if bad.size:
+                j = int(bad[0])
+                raise TrajectoryError(
+                    f"{self.source}: repeats {self.repeat} times (trajectory.repeat) but does "
+                    f"not end where it starts: joint {self.names[j]!r} starts at "
+                    f"{self.positions[0, j]:.6g} and ends at {self.positions[-1, j]:.6g}; make "
+                    "it a closed cycle or set trajectory.repeat = 1")
         if self.interpolation == "quintic":
             V = (np.zeros_like(self.positions) if self.velocities is None
                  else np.asarray(self.velocities, float))
@@ -132,13 +173,17 @@ class Trajectory:
             self._coef = _quintic(self.positions[:-1], V[:-1], zero, self.positions[1:],
                                   V[1:], zero, T)            # (6, n-1, J)
         elif self.interpolation == "cubic":
-            periodic = self.repeat > 1
-            if periodic and not np.allclose(self.positions[0], self.positions[-1]):
-                raise TrajectoryError("a repeating cubic trajectory must end where it starts "
-                                      "(periodic spline)")
             from scipy.interpolate import CubicSpline  # only here: slow to import
-            self._spline = CubicSpline(self.t, self.positions, axis=0,
-                                       bc_type="periodic" if periodic else "clamped")
+            if self.repeat > 1:
+                P = self.positions.copy()
+                P[-1] = P[0]                     # equal within the check above
+                bc = "periodic"
+            else:
+                P, bc = self.positions, "clamped"
+                V = None if self.velocities is None else np.asarray(self.velocities, float)
+                if V is not None:
+                    bc = ((1, V[0]), (1, V[-1]))
+            self._spline = CubicSpline(self.t, P, axis=0, bc_type=bc)
         else:
             raise TrajectoryError(f"unknown interpolation {self.interpolation!r}")
 

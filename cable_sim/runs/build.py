@@ -23,7 +23,8 @@ from cable_sim.mechanics.material import Material, Section
 from cable_sim.mechanics.model import Model
 from cable_sim.mechanics.robot import Link, Robot, RobotError
 from cable_sim.mechanics.robot_model import RobotParts
-from cable_sim.mechanics.trajectory import Trajectory, TrajectoryError, validate_samples
+from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
+                                            validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
 from cable_sim.scene import SceneError
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
@@ -115,8 +116,8 @@ def make_trajectory(scene, robot, samples=None):
     tr = scene.trajectory
     vel = None
     if samples is not None:
-        t, names, P, vel = samples
-        where = "trajectory"
+        t, names, P, vel = samples[:4]
+        where = samples[4] if len(samples) > 4 else "trajectory"
     elif tr.bag:
         raise SceneError(f"{scene.path}: trajectory.bag = {tr.bag}: bags are read by the "
                          "command line (cable-sim run/life) and passed in as samples")
@@ -132,8 +133,24 @@ def make_trajectory(scene, robot, samples=None):
                          "positions, csv or bag)")
     validate_samples(t, list(names), P, vel, known_joints=set(robot.joint_names),
                      velocity_limits=robot.velocity_limits(), source=where)
-    return Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
-                      tr.interpolation, tr.repeat)
+    _check_magnitudes(np.asarray(t, float), np.asarray(P, float), tr.repeat, where)
+    traj = Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
+                      resolve_interpolation(tr.interpolation, t), tr.repeat, source=where)
+    return traj
+
+
+def _check_magnitudes(t, P, repeat, where):
+    """Times and positions a run can step through (the schema's bounds for files and bags)."""
+    from cable_sim.scene.sections import MAX_TIME
+    span = float(t[-1] - t[0]) * repeat
+    if not span <= MAX_TIME or not np.abs(t).max() <= MAX_TIME:
+        raise TrajectoryError(f"{where}: times up to {np.abs(t).max():.3g} s ({span:.3g} s with "
+                              f"the repeats) exceed {MAX_TIME:g} s of simulated time")
+    big = np.argwhere(~(np.abs(P) <= 1e6))
+    if big.size:
+        i, j = big[0]
+        raise TrajectoryError(f"{where}: sample {i} (t={t[i]:g} s): position {P[i, j]:.3g} is "
+                              "beyond 1e6 (rad or m)")
 
 
 def build(scene, trajectory_samples=None, trajectory=None):

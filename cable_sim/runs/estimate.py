@@ -73,6 +73,10 @@ def estimate_error(scene, summary, trajectory_samples=None, setup=None, companio
                "tip_position_norm_m": float(np.hypot(t_["tip_position_norm_m"],
                                                      m_["tip_position_norm_m"])),
                "time": t_, "mesh": m_}
+        if "reactions_rel" in t_ and "reactions_rel" in m_:
+            out["reactions_rel"] = {
+                jn: {k: float(np.hypot(v, m_["reactions_rel"].get(jn, {}).get(k, 0.0)))
+                     for k, v in r.items()} for jn, r in t_["reactions_rel"].items()}
         if "life_rel" in t_ and "life_rel" in m_:
             out.update(life_point=t_["life_point"], life_method=t_["life_method"],
                        life_rel=float(np.hypot(t_["life_rel"], m_["life_rel"])))

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cable_sim.mechanics.strain import Point
+from cable_sim.mechanics.trajectory import describe
 from cable_sim.runs.estimate import run
 from cable_sim.runs.frames import FrameRecorder
 from cable_sim.runs.life import damage_columns, life_of, scene_points
@@ -24,6 +25,8 @@ class JobResult:
     life: dict = None
     frames: FrameRecorder = None
     sim: object = None
+    #: the counted window (start, end) of the life, s
+    window: tuple = None
 
 
 def remap_points(points, n_from, n_to):
@@ -36,6 +39,42 @@ def remap_points(points, n_from, n_to):
         e = min(int(s), n_to - 1)
         out.append(Point(p.name, e, s - e, p.y, p.z))
     return out
+
+
+def relative_source(source):
+    """A trajectory's source for messages, paths relative to the current folder."""
+    from cable_sim.scene.load import relative_to_cwd
+    head, sep, rest = source.partition(" ")
+    return relative_to_cwd(head) + sep + rest if head.startswith("/") else source
+
+
+def relative_difference(a, b, factor):
+    """``|a - b| factor / |a|`` of a main run's value ``a`` and its companion's ``b``: 0
+    when they agree (also two infinite or two zero lives), inf when only one is zero or
+    infinite."""
+    if a == b:
+        return 0.0
+    if not (np.isfinite(a) and np.isfinite(b)) or a == 0:
+        return float("inf")
+    return abs(a - b) * factor / abs(a)
+
+
+def reactions_rel(main, comp, factor):
+    """Relative error estimate of every joint's peak force, torque and drive torque."""
+    out = {}
+    for jn, r in main.items():
+        c = comp.get(jn, {})
+        out[jn] = {k.split("_")[1] if k != "peak_drive_torque" else "drive":
+                   relative_difference(v, c[k], factor) for k, v in r.items() if k in c}
+    return out
+
+
+def tip_held(scene):
+    """True when the cable's free end (the tip) is attached to something: its error
+    estimate then says nothing about the run (it is zero by construction)."""
+    if scene.cables:
+        return bool(scene.cables[-1].end_link)
+    return scene.has_robot and bool(scene.attach.end_link)
 
 
 def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=False,
@@ -74,24 +113,42 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     companion = {}
 
     def comp_setup(sim):
-        # the same material points on the companion's mesh (mesh doubling refines it)
-        companion["points"] = PointRecorder(sim.cable, remap_points(
-            points, scene.cable.elements, sim.cable.n_elements), every_step=True)
-        return [companion["points"]]
+        obs = []
+        if life:
+            # the same material points on the companion's mesh (mesh doubling refines it)
+            companion["points"] = PointRecorder(sim.cable, remap_points(
+                points, scene.cable.elements, sim.cable.n_elements), every_step=True)
+            obs.append(companion["points"])
+        if sim.robot is not None:
+            companion["reactions"] = ReactionRecorder(sim)
+            obs.append(companion["reactions"])
+        return obs
 
     def hook(csim, factor):
-        main = life_of(scene, rec["sim"], rec["points"])
-        comp = life_of(scene, csim, companion["points"])
-        crit, m = main["critical_point"], main["methods"][0]
-        a, b = main["life_repeats"][crit][m], comp["life_repeats"][crit][m]
-        rel = abs(a - b) * factor / a if np.isfinite(a) and a > 0 else float("nan")
-        return {"life_point": crit, "life_method": m, "life_rel": rel}
+        out = {}
+        if "reactions" in companion:
+            out["reactions_rel"] = reactions_rel(rec["reactions"].summary(),
+                                                 companion["reactions"].summary(), factor)
+        if life:
+            main = life_of(scene, rec["sim"], rec["points"])
+            comp = life_of(scene, csim, companion["points"])
+            crit, m = main["critical_point"], main["methods"][0]
+            out.update(life_point=crit, life_method=m,
+                       life_rel=relative_difference(main["life_repeats"][crit][m],
+                                                    comp["life_repeats"][crit][m], factor))
+        return out
 
     summary, sim, _ = run(scene, [hist], progress=progress, trajectory_samples=trajectory_samples,
-                          setup=setup, companion_setup=comp_setup if life else None,
-                          companion_hook=hook if life else None)
+                          setup=setup, companion_setup=comp_setup, companion_hook=hook)
+    summary["error_estimate"]["tip_held"] = tip_held(scene)
     if "reactions" in rec:
         summary["joint_reactions"] = rec["reactions"].summary()
+    if sim.trajectory is not None and hasattr(sim.trajectory, "cycle_time"):
+        tr = sim.trajectory
+        summary["trajectory"] = {"source": tr.source, "samples": len(tr.t),
+                                 "interpolation": tr.interpolation, "repeat": tr.repeat,
+                                 "cycle_time_s": tr.cycle_time,
+                                 "text": describe(tr, relative_source(tr.source))}
     columns = hist.columns()
     pr = rec["points"]
     if life:
@@ -104,12 +161,65 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     if life:
         res = life_of(scene, sim, pr)
         traj = sim.trajectory
+        cycle = scene.fatigue.cycle_time or (traj.cycle_time if traj is not None
+                                             else res["window_s"])
+        hours = {p: {m: v * cycle / 3600.0 for m, v in lives.items()}
+                 for p, lives in res["life_repeats"].items()}
+        per_year = scene.fatigue.hours_per_year
         summary.update(points=res["points"], life_repeats=res["life_repeats"],
+                       life_hours=hours,
+                       life_years={p: {m: v / per_year for m, v in h.items()}
+                                   for p, h in hours.items()},
+                       operating_hours_per_year=per_year,
                        damage_per_repeat=res["damage_per_repeat"],
                        damage_rate_per_s=res["damage_rate_per_s"],
-                       critical_point=res["critical_point"],
-                       cycle_time_s=(traj.cycle_time if traj is not None else res["window_s"]),
+                       critical_point=res["critical_point"], cycle_time_s=cycle,
                        counted=scene.fatigue.quantity, counted_closed=res["counted_closed"])
         result.life = res
+        series = pr.series(scene.fatigue.quantity)[keep] * scene.fatigue.stress_factor
+        columns.update({f"counted:{p.name}": series[:, j] for j, p in enumerate(pr.points)})
         columns.update({k: v[keep] for k, v in damage_columns(scene, pr).items()})
+        end = traj.duration if traj is not None and traj.repeat > 1 else float(pr.t[-1])
+        result.window = (end - res["window_s"], end)
     return result
+
+
+def history_units(result):
+    """``history.json``: every ``history.csv`` column's unit and meaning, and how the
+    life is counted from the ``counted:<point>`` columns (a command that reproduces it)."""
+    from cable_sim.mechanics.strain import QUANTITIES
+    scene = result.scene
+    cols = {"t": "s, simulated time (the installed state at 0; the start-up cycle included)"}
+    for c in ("tip_x", "tip_y", "tip_z"):
+        cols[c] = f"m, {c[-1]} of the cable's free end, world frame"
+    fat = scene.fatigue
+    for name in result.columns:
+        q, _, point = name.partition(":")
+        if q in QUANTITIES:
+            cols[name] = QUANTITIES[q] + (" (the cable's, before fatigue.stress_factor)"
+                                          if q != "axial_strain" else "")
+        elif q == "counted":
+            unit = "1" if fat.quantity == "axial_strain" else "Pa"
+            cols[name] = (f"{unit}, what the life counts: {fat.quantity} x stress_factor "
+                          f"{fat.stress_factor:g}")
+        elif q == "damage":
+            cols[name] = (f"1, Miner damage since t = 0 ({fat.methods[0]}, residue as half "
+                          "cycles)")
+    out = {"columns": cols, "rows": "every solver.output_every-th step "
+           f"({scene.solver.output_every}); the life counts every step"}
+    if result.life is not None:
+        a, b = result.window
+        closed = result.life["counted_closed"]
+        crit = result.life["critical_point"]
+        out["life"] = {
+            "counted_from_s": a, "counted_to_s": b, "closed": closed,
+            "how": ("the life is the rainflow count of counted:<point> between "
+                    "counted_from_s and counted_to_s" + (", closed on itself (one repeat)"
+                                                          if closed else ", open")),
+            "reproduce": (f"cable-sim fatigue history.csv --column counted:{crit} --scene "
+                          f"{scene.path} --scale 1 --start {a:.10g} --end {b:.10g}"
+                          + (" --repeating" if closed else "")
+                          + (" (exact with solver.output_every = 1)"
+                             if scene.solver.output_every > 1 else "")),
+        }
+    return out

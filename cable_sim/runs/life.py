@@ -83,8 +83,9 @@ def damage_columns(scene, recorder):
     return {f"damage:{p.name}": dmg[:, j] for j, p in enumerate(recorder.points)}
 
 
-def format_table(result, quantity):
-    """The paper's Table 3 layout: life in repeats, points as rows, methods as columns."""
+def format_table(result, quantity, summary=None):
+    """The paper's Table 3 layout: life in repeats, points as rows, methods as columns;
+    with the run's ``summary``, the critical point's life in hours and years below."""
     methods = result["methods"]
     crit = result["critical_point"]
     lines = [f"Life in repeats of the motion cycle (counted: {quantity})",
@@ -95,4 +96,12 @@ def format_table(result, quantity):
         row += "".join(f"{result['life_repeats'][nm][m]:>14.3e}" for m in methods)
         lines.append(row)
     lines.append(f"* shortest life: {crit}")
+    if summary is not None and "life_hours" in summary:
+        cyc, per_year = summary["cycle_time_s"], summary["operating_hours_per_year"]
+        lines.append(f"  in operation ({cyc:g} s a cycle, fatigue.cycle_time; {per_year:g} h a "
+                     "year, fatigue.hours_per_year):")
+        for m in methods:
+            h, y = summary["life_hours"][crit][m], summary["life_years"][crit][m]
+            lines.append(f"  {m:<10} {result['life_repeats'][crit][m]:.3e} repeats = "
+                         f"{h:.4g} h = {y:.3g} years")
     return "\n".join(lines)

@@ -129,3 +129,51 @@ class ReactionRecorder:
     def summary(self):
         """Joint name -> peak force (N) and torque (N m) (and drive torque where driven)."""
         return self.peaks
+
+
+#: Principal strain beyond which the St. Venant-Kirchhoff material's answers are no longer
+#: small-strain ones: the summary and the batch table flag the run.
+SMALL_STRAIN = 0.05
+
+
+class StrainGuard:
+    """The largest principal Green-Lagrange strain in the cable (top and bottom surface of
+    every element at both ends and the middle), checked against ``solver.max_strain``.
+
+    The St. Venant-Kirchhoff material is a small-strain model (large rotations, small
+    strains): above ``SMALL_STRAIN`` the summary warns; past the limit its answers are
+    meaningless (it turns unstable in compression at -1/3: a compressed cable can even turn
+    inside out), so the run stops with a ``SolverError`` naming the time, the point and the
+    strain.  ``peak`` keeps the largest value seen (the summary's ``peak_strain``).
+    """
+
+    every_step = False
+
+    def __init__(self, cable, limit, check_every=10):
+        from cable_sim.mechanics.strain import Point
+        h = cable.element.section.height
+        self.points = [Point(f"elem{e + 1}_{side}@xi={xi:g}", e, xi, 0.0, z)
+                       for e in range(cable.n_elements) for xi in (0.0, 0.5, 1.0)
+                       for side, z in (("top", 0.5 * h), ("bottom", -0.5 * h))]
+        self.evaluator = PointEvaluator(cable, self.points)
+        self.limit, self.check_every = limit, check_every
+        self.peak = {"value": 0.0, "point": self.points[0].name, "t": 0.0, "limit": limit,
+                     "small_strain_limit": SMALL_STRAIN}
+        self._calls = 0
+
+    def __call__(self, sim, state, force=False):
+        self._calls += 1
+        if not force and (self._calls - 1) % self.check_every:
+            return
+        eps, _, _ = self.evaluator.evaluate(state.q)
+        p = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)
+        j = int(np.argmax(p))
+        if not p[j] <= self.peak["value"]:
+            self.peak.update(value=float(p[j]), point=self.points[j].name, t=float(state.t))
+        if not p[j] <= self.limit:
+            from cable_sim.solvers.errors import SolverError
+            raise SolverError(
+                f"t={state.t:.6g} s: strain {p[j]:.3g} at {self.points[j].name} is beyond "
+                f"solver.max_strain = {self.limit:g}: the St. Venant-Kirchhoff cable is a "
+                "small-strain model, so this run's results would be meaningless (a load or "
+                "motion the cable cannot take; raise solver.max_strain only knowingly)")

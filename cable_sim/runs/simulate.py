@@ -15,6 +15,7 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
+from cable_sim.runs.observers import StrainGuard
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.generalized_alpha import State
@@ -35,7 +36,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
     at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
     md = sim.model
-    st = installed_state(scene, sim)
+    guard = StrainGuard(sim.cable, scene.solver.max_strain)
+    st = _installed(scene, sim)
     newton = st.newton_iterations
     if scene.load.release:
         # the installed state carried the tip force; the motion starts without it
@@ -44,10 +46,12 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     max_phi = float(np.max(np.abs(md.phi(st.q, 0.0)), initial=0.0))
     if not scene.dynamic:
         state = State(0.0, st.q, np.zeros(md.n), np.zeros(md.n), np.zeros(md.n), st.lam)
+        guard(sim, state, force=True)
         for ob in observers:
             ob(sim, state)
     else:
         state = sim.stepper.initial_state(st.q, sim.v0, 0.0)
+        guard(sim, state, force=True)
         for ob in observers:
             ob(sim, state)
         dt = scene.solver.dt
@@ -66,6 +70,7 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
             for ob in every_step:
                 ob(sim, state)
             if k % every == 0 or k == n_steps:
+                guard(sim, state, force=k == n_steps)
                 for ob in at_output:
                     ob(sim, state)
             prog.update(state.t)
@@ -81,11 +86,48 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "newton_iterations": int(newton),
         "tip_position_m": sim.tip(state.q).tolist(),
         "max_constraint_violation": max_phi,
+        "peak_strain": guard.peak,
+        "warnings": strain_warnings(guard.peak),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
                    "linear": "sparse" if md.sparse else "dense"},
     }
     return summary, sim, state
+
+
+def strain_warnings(peak):
+    """The summary's warnings about the run's largest strain (empty when small)."""
+    if peak["value"] <= peak["small_strain_limit"]:
+        return []
+    return [f"peak strain {peak['value']:.3g} at {peak['point']} (t = {peak['t']:.4g} s) is "
+            f"beyond small strain ({peak['small_strain_limit']:g}): the St. Venant-Kirchhoff "
+            "material is a small-strain model; read the results as indicative"]
+
+
+def free_joints(sim):
+    """Joints of the robot that the trajectory does not drive (free: no spring or damper)."""
+    if sim.robot is None or sim.trajectory is None:
+        return []
+    return [jn for jn in sim.robot.robot.joint_names if jn not in sim.trajectory.names]
+
+
+def _installed(scene, sim):
+    """The installed state; a failure caused by a free joint names it (bad input)."""
+    import warnings
+    with warnings.catch_warnings():
+        # a singular tangent is reported as the solver's one-line error, not as warnings
+        warnings.simplefilter("ignore")
+        try:
+            return installed_state(scene, sim)
+        except SolverError as exc:
+            free = free_joints(sim)
+            if not free:
+                raise
+            raise SceneError(
+                f"{scene.path}: the trajectory does not drive joint(s) {', '.join(free)} "
+                f"({getattr(sim.trajectory, 'source', 'trajectory')} drives "
+                f"{', '.join(sim.trajectory.names) or 'none'}): a free joint has no spring or "
+                f"damper, so the cable has no installed state ({exc}); drive it") from None
 
 
 def installed_state(scene, sim):

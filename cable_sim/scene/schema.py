@@ -69,7 +69,8 @@ def describe(k):
     bounds = ""
     if k.low is not None or k.high is not None:
         lo = "" if k.low is None else (f"> {k.low:g}" if k.low_open else f">= {k.low:g}")
-        hi = "" if k.high is None else f"<= {k.high:g}"
+        hi = "" if k.high is None else (f"<= {k.high:g}" if k.kind in ("float", "int")
+                                        else f"magnitude <= {k.high:g}")
         bounds = " " + ", ".join(b for b in (lo, hi) if b)
     return k.kind + bounds
 
@@ -99,10 +100,12 @@ def coerce(value, k, full, source):
         if not isinstance(value, (list, tuple)) or len(value) != 3:
             raise bad("a list of 3 numbers")
         value = tuple(_number(x, lambda w: bad("a list of 3 finite numbers")) for x in value)
+        _magnitudes(value, k, bad)
     elif kind == "floats":
         if not isinstance(value, (list, tuple)):
             raise bad("a list of numbers")
         value = tuple(_number(x, lambda w: bad("a list of finite numbers")) for x in value)
+        _magnitudes(value, k, bad)
     elif kind == "strs":
         if not isinstance(value, (list, tuple)) or not all(isinstance(x, str) for x in value):
             raise bad("a list of strings")
@@ -118,6 +121,8 @@ def coerce(value, k, full, source):
             raise bad("a list of lists of numbers (one list per waypoint)")
         value = tuple(tuple(_number(x, lambda w: bad("lists of finite numbers")) for x in r)
                       for r in value)
+        for r in value:
+            _magnitudes(r, k, bad)
     elif kind == "end":
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or isinstance(value[0], bool) or not isinstance(value[0], int)
@@ -136,6 +141,12 @@ def _number(value, bad):
     if not math.isfinite(value):
         raise bad("a finite number")
     return value
+
+
+def _magnitudes(values, k, bad):
+    """Lists of numbers: ``high`` bounds each entry's magnitude."""
+    if k.high is not None and any(abs(x) > k.high for x in values):
+        raise bad(f"a list of numbers of magnitude <= {k.high:g}")
 
 
 def _bounds(value, k, bad):

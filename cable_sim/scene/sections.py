@@ -12,6 +12,16 @@ from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
 from cable_sim.mechanics.strain import QUANTITIES
 from cable_sim.scene.schema import REQUIRED, key
 
+#: Bounds of physical magnitudes (SI): beyond them a value is a typo or a unit slip, and
+#: the arithmetic would overflow before the solver could say why.
+MAX_LENGTH = 1e4        # m: cable lengths, positions
+MAX_SECTION = 10.0      # m: section sizes
+MAX_MODULUS = 1e13      # Pa: 50 times diamond's
+MAX_DENSITY = 1e5       # kg/m^3: 4 times osmium's
+MAX_GRAVITY = 1e3       # m/s^2: 100 g
+MAX_FORCE = 1e9         # N
+MAX_TIME = 1e7          # s: 116 days of simulated time
+
 #: Largest mesh a scene may ask for: a chain of this many elements needs well under 1 GB
 #: on the sparse path; beyond it the run would exhaust memory before saying why.
 MAX_ELEMENTS = 20_000
@@ -23,9 +33,9 @@ class SceneSpec:
 
     kind: str = key("str", REQUIRED, "static or dynamic", ("static", "dynamic"))
     duration: float = key("float", 0.0, "simulated time of a dynamic scene, s (0: a robot "
-                          "scene's whole trajectory)", low=0.0)
+                          "scene's whole trajectory)", low=0.0, high=MAX_TIME)
     gravity: tuple = key("vec3", [0.0, 0.0, -9.81], "gravitational acceleration, world "
-                         "frame, m/s^2")
+                         "frame, m/s^2", high=MAX_GRAVITY)
     description: str = key("str", "", "free text")
 
 
@@ -33,22 +43,26 @@ class SceneSpec:
 class CableSpec:
     """``[cable]``: the first cable (chain 0), its section, material and reference shape."""
 
-    length: float = key("float", REQUIRED, "reference length, m", positive=True)
+    length: float = key("float", REQUIRED, "reference length, m", positive=True,
+                        high=MAX_LENGTH)
     elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
     element: str = key("str", "ancf3243", "element kind", tuple(ELEMENT_KINDS))
-    width: float = key("float", REQUIRED, "section size along local y, m", positive=True)
-    height: float = key("float", REQUIRED, "section size along local z, m", positive=True)
-    density: float = key("float", REQUIRED, "kg/m^3", positive=True)
-    youngs_modulus: float = key("float", REQUIRED, "Pa", positive=True)
+    width: float = key("float", REQUIRED, "section size along local y, m", positive=True,
+                       high=MAX_SECTION)
+    height: float = key("float", REQUIRED, "section size along local z, m", positive=True,
+                        high=MAX_SECTION)
+    density: float = key("float", REQUIRED, "kg/m^3", positive=True, high=MAX_DENSITY)
+    youngs_modulus: float = key("float", REQUIRED, "Pa", positive=True, high=MAX_MODULUS)
     shear_modulus: float = key("float", REQUIRED, "Pa; Poisson's ratio is E/(2G) - 1",
-                               positive=True)
+                               positive=True, high=MAX_MODULUS)
     damping: float = key("float", 0.0, "Kelvin-Voigt retardation time on the strain rate, s",
-                         low=0.0)
+                         low=0.0, high=1e3)
     integration: str = key("str", "poisson_split", "stiffness integration scheme",
                            ("poisson_split", "full"))
     curvature: float = key("float", 0.0, "reference (stress-free) curvature in the x-z plane, "
-                           "1/m (an arc from origin, starting along +x)")
-    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")
+                           "1/m (an arc from origin, starting along +x)", low=-1e6, high=1e6)
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m",
+                         high=MAX_LENGTH)
     axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction of a straight cable, world")
     width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
 
@@ -57,12 +71,15 @@ class CableSpec:
 class ChainSpec:
     """``[[cables]]``: a further cable (chain), same section and material as ``[cable]``."""
 
-    length: float = key("float", REQUIRED, "reference length, m", positive=True)
+    length: float = key("float", REQUIRED, "reference length, m", positive=True,
+                        high=MAX_LENGTH)
     elements: int = key("int", REQUIRED, "number of beam elements", low=1, high=MAX_ELEMENTS)
-    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m")
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "first node's reference position, world, m",
+                         high=MAX_LENGTH)
     axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction, world")
     width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
-    curvature: float = key("float", 0.0, "reference curvature in the x-z plane, 1/m")
+    curvature: float = key("float", 0.0, "reference curvature in the x-z plane, 1/m",
+                           low=-1e6, high=1e6)
     start_link: str = key("str", "", "link or 'ground' holding the first node ('' free)")
     start_mode: str = key("str", "clamp", "clamp or bracket", ("clamp", "bracket"))
     end_link: str = key("str", "", "link or 'ground' holding the last node ('' free)")
@@ -91,12 +108,12 @@ class ClampSpec:
                     ("full", "position", "position_axis"))
     motion: str = key("str", "fixed", "prescribed clamp motion", ("fixed", "swing", "spin"))
     axis: tuple = key("vec3", [0.0, 1.0, 0.0], "rotation axis through the clamp, world")
-    angle: float = key("float", math.pi / 2, "swing amplitude, rad")
+    angle: float = key("float", math.pi / 2, "swing amplitude, rad", low=-100.0, high=100.0)
     swing_time: float = key("float", 1.0, "duration of the swing out and back, s",
-                            positive=True)
-    start: float = key("float", 0.0, "start time of the swing, s", low=0.0)
-    rate: float = key("float", 0.0, "spin rate, rad/s")
-    ramp: float = key("float", 0.5, "spin-up time, s", low=0.0)
+                            positive=True, high=MAX_TIME)
+    start: float = key("float", 0.0, "start time of the swing, s", low=0.0, high=MAX_TIME)
+    rate: float = key("float", 0.0, "spin rate, rad/s", low=-1e4, high=1e4)
+    ramp: float = key("float", 0.5, "spin-up time, s", low=0.0, high=MAX_TIME)
 
 
 @dataclass(frozen=True)
@@ -104,9 +121,10 @@ class LoadSpec:
     """``[load]``: point loads on the cable's free end."""
 
     tip_force: tuple = key("vec3", [0.0, 0.0, 0.0], "force on the free end node (the last "
-                           "node of the last cable), world frame, N")
+                           "node of the last cable), world frame, N", high=MAX_FORCE)
     tip_displacement: tuple = key("vec3", [0.0, 0.0, 0.0], "with release: hold the free end "
-                                  "this far from its reference position (world, m)")
+                                  "this far from its reference position (world, m)",
+                                  high=MAX_LENGTH)
     release: bool = key("bool", False, "hold the tip force (or tip displacement) for the "
                         "installed state, then release it at t = 0 (a clamped-cable test)")
 
@@ -119,9 +137,9 @@ class SolverSpec:
     rho_inf: float = key("float", 0.8, "generalized-alpha spectral radius at infinity",
                          low=0.0, high=1.0)
     tol: float = key("float", 1e-8, "Newton tolerance on coordinate corrections",
-                     positive=True)
+                     positive=True, high=1.0)
     constraint_tol: float = key("float", 1e-10, "largest accepted constraint violation, m",
-                                positive=True)
+                                positive=True, high=1.0)
     newton: str = key("str", "modified", "Jacobian reuse", ("modified", "full"))
     linear: str = key("str", "auto", "dense or sparse linear algebra",
                       ("auto", "dense", "sparse"))
@@ -129,6 +147,11 @@ class SolverSpec:
     error_estimate: str = key("str", "auto", "companion runs for the error estimate (auto: "
                               "both for dynamic scenes, mesh_doubling for static ones)",
                               ("auto", "both", "step_doubling", "mesh_doubling", "none"))
+    max_strain: float = key("float", 0.3, "largest principal Green-Lagrange strain a run may "
+                            "reach; beyond it the run stops (exit 3): the St. Venant-Kirchhoff "
+                            "material turns unstable in compression at -1/3; above 0.05 "
+                            "(beyond small strain) the summary warns", positive=True,
+                            high=10.0)
     output_every: int = key("int", 1, "record every n-th step (fatigue counts every step "
                             "whatever this says)", low=1)
 
@@ -140,7 +163,8 @@ class RobotSpec:
     urdf: str = key("path", "", "URDF file describing the robot (relative to the scene file)")
     mode: str = key("str", "auto", "driven links as moving frames (auto) or as rigid bodies",
                     ("auto", "dynamic"))
-    base_origin: tuple = key("vec3", [0.0, 0.0, 0.0], "world position of the root link, m")
+    base_origin: tuple = key("vec3", [0.0, 0.0, 0.0], "world position of the root link, m",
+                             high=MAX_LENGTH)
 
 
 @dataclass(frozen=True)
@@ -152,14 +176,16 @@ class LinkSpec:
     joint: str = key("str", "", "name of the joint to the parent")
     type: str = key("str", "fixed", "joint type", ("fixed", "revolute", "continuous",
                                                    "prismatic"))
-    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "joint origin in the parent link frame, m")
+    origin: tuple = key("vec3", [0.0, 0.0, 0.0], "joint origin in the parent link frame, m",
+                         high=MAX_LENGTH)
     rpy: tuple = key("vec3", [0.0, 0.0, 0.0], "joint frame roll-pitch-yaw in the parent "
                      "frame, rad")
     axis: tuple = key("vec3", [0.0, 0.0, 1.0], "joint axis in the joint frame")
-    mass: float = key("float", 0.0, "kg", low=0.0)
-    com: tuple = key("vec3", [0.0, 0.0, 0.0], "centre of mass in the link frame, m")
+    mass: float = key("float", 0.0, "kg", low=0.0, high=1e6)
+    com: tuple = key("vec3", [0.0, 0.0, 0.0], "centre of mass in the link frame, m",
+                     high=MAX_LENGTH)
     inertia: tuple = key("floats", [0.0, 0.0, 0.0], "about the com, link axes: [Ixx, Iyy, "
-                         "Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], kg m^2")
+                         "Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], kg m^2", high=1e8)
     velocity_limit: float = key("float", 0.0, "joint velocity limit (0: none), rad/s or m/s",
                                 low=0.0)
     draw_to: tuple = key("vec3", [0.0, 0.0, 0.0], "end of the link's drawn segment, link "
@@ -171,16 +197,23 @@ class TrajectorySpec:
     """``[trajectory]``: the robot's joint motion (waypoints, a CSV or a bag)."""
 
     joints: tuple = key("strs", [], "joint names of the columns")
-    times: tuple = key("floats", [], "waypoint times, s")
-    positions: tuple = key("rows", [], "one list of joint positions per waypoint, rad or m")
-    velocities: tuple = key("rows", [], "optional waypoint velocities (same shape)")
+    times: tuple = key("floats", [], "waypoint times, s", high=MAX_TIME)
+    positions: tuple = key("rows", [], "one list of joint positions per waypoint, rad or m",
+                           high=1e6)
+    velocities: tuple = key("rows", [], "optional waypoint velocities (same shape)", high=1e6)
     csv: str = key("path", "", "CSV file t,<joint names...> (relative to the scene file); "
                    "replaces the waypoints")
     bag: str = key("path", "", "rosbag2 folder or .mcap with the trajectory (relative to "
                    "the scene file); replaces the waypoints")
     topic: str = key("str", "joint_trajectory", "topic of the trajectory in the bag")
-    interpolation: str = key("str", "quintic", "C2 interpolation", ("quintic", "cubic"))
-    repeat: int = key("int", 1, "number of repeats of the motion cycle", low=1, high=1_000_000)
+    interpolation: str = key("str", "auto", "C2 interpolation: quintic (rest-to-rest moves "
+                             "between waypoints unless velocities are given), cubic (a spline "
+                             "through the samples), auto (quintic for waypoints at least 0.1 s "
+                             "apart, cubic for denser samples: a recording)",
+                             ("auto", "quintic", "cubic"))
+    repeat: int = key("int", 1, "number of repeats of the motion cycle (the scene's waypoints, "
+                      "or the whole CSV or bag recording); the last is counted, so a repeated "
+                      "motion must end where it starts", low=1, high=1_000_000)
 
 
 @dataclass(frozen=True)
@@ -227,6 +260,12 @@ class FatigueSpec:
                             "quantity", low=0.0)
     closed: bool = key("bool", False, "count a non-repeating run as one closed cycle")
     default_points: bool = key("bool", True, "include the default points of interest")
+    cycle_time: float = key("float", 0.0, "duration of one motion cycle in operation, s, for "
+                            "lives in hours (0: the trajectory's cycle, or the counted window)",
+                            low=0.0, high=MAX_TIME)
+    hours_per_year: float = key("float", 4000.0, "operating hours per year, for lives in years "
+                                "(default: two 8-hour shifts on 250 days)", positive=True,
+                                high=8766.0)
     source: str = key("str", "", "where the curve's data come from (free text)")
 
 
