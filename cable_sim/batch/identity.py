@@ -71,7 +71,7 @@ def run_hash(scene, samples=None):
         section, key = dotted.split(".")
         ident[section][key] = "sha256:" + file_digest(path)
     if samples is not None:
-        t, names, positions, velocities = samples
+        t, names, positions, velocities = samples[:4]
         h = hashlib.sha256(json.dumps(list(names)).encode())
         for arr in (t, positions, velocities):
             h.update(b"-" if arr is None else _float_bytes(arr))

@@ -65,6 +65,8 @@ def run_entries(m, jobs, records):
             "run_time_s": meta["wall_time_s"],
             "error_life_rel": err.get("life_rel"),
             "error_tip_position_norm_m": err.get("tip_position_norm_m"),
+            "peak_strain": (rec.get("peak_strain") or {}).get("value"),
+            "warnings": list(rec.get("warnings") or []),
             "summary": str(Path("runs") / job.run_id / "summary.json"),
         })
     return entries
@@ -93,7 +95,8 @@ def results_csv(entries, methods, keys, axes):
     head = (["name", "run_id"] + axes + keys + ["trajectory", "point", "critical_point"]
             + [f"life_{mth}" for mth in methods]
             + [f"damage_rate_{mth}_per_s" for mth in methods]
-            + ["run_time_s", "error_life_rel", "error_tip_position_norm_m", "status", "error"])
+            + ["run_time_s", "error_life_rel", "error_tip_position_norm_m", "peak_strain",
+               "status", "error", "warnings"])
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(head)
@@ -107,7 +110,7 @@ def results_csv(entries, methods, keys, axes):
                    + [e["trajectory"], p, e["critical_point"]]
                    + [life.get(mth) for mth in methods] + [rate.get(mth) for mth in methods]
                    + [e["run_time_s"], e["error_life_rel"], e["error_tip_position_norm_m"],
-                      e["status"], e["error"]])
+                      e["peak_strain"], e["status"], e["error"], "; ".join(e["warnings"])])
             w.writerow([_cell(v) for v in row])
     return buf.getvalue()
 
@@ -160,7 +163,8 @@ def format_ranking(res, limit=10):
     if order:
         lines.append(f"Designs by the life of their critical point ({method}, repeats of the "
                      "motion cycle), best first:")
-        head = ["rank", "run"] + cols + ["critical point", f"life ({method})", "run_id"]
+        head = (["rank", "run"] + cols
+                + ["critical point", f"life ({method})", "error est.", "run_id", "note"])
         rows = []
         shown = (list(enumerate(order)) if len(order) <= limit else
                  list(enumerate(order))[: limit // 2] + [None]
@@ -174,8 +178,12 @@ def format_ranking(res, limit=10):
             vals = [e["labels"].get(c) if c in res["axes"] else
                     e["trajectory"] if c == "trajectory" else e["values"][c] for c in cols]
             life = _num(e["critical_life_repeats"][method])
+            rel = e["error_life_rel"]
+            est = "" if rel is None else ("inf" if rel == "inf" else f"~{100 * float(rel):.2g} %")
+            note = (f"strain {e['peak_strain']:.3g}: beyond small strain" if e["warnings"]
+                    and e["peak_strain"] is not None else "; ".join(e["warnings"]))
             rows.append([str(rank + 1), name] + [_fmt(v) for v in vals]
-                        + [e["critical_point"], f"{life:.4g}", e["run_id"]])
+                        + [e["critical_point"], f"{life:.4g}", est, e["run_id"], note])
         widths = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
         for r in [head] + rows:
             lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())

@@ -10,7 +10,8 @@ from cable_sim.batch.backends import DaskBackend, PoolBackend
 from cable_sim.batch.identity import resolve
 from cable_sim.batch.manifest import Manifest, expand, load_manifest
 from cable_sim.batch.results import write_results
-from cable_sim.batch.store import load_record, make_record, save_record
+from cable_sim.batch.store import FolderLock, load_record, make_record, save_record
+from cable_sim.io.errors import InputError
 from cable_sim.io.progress import Progress
 from cable_sim.scene import load_scene
 
@@ -69,7 +70,14 @@ def run_batch(manifest, out, workers=None, scheduler=None, progress=True, save_e
     """
     m = manifest if isinstance(manifest, Manifest) else load_manifest(manifest)
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: is a file, not a folder")
     load_scene(m.scene)  # a bad base scene is the manifest's error, not every run's
+    with FolderLock(out):
+        return _run_locked(m, out, workers, scheduler, progress, save_every, read_samples)
+
+
+def _run_locked(m, out, workers, scheduler, progress, save_every, read_samples):
     bags = {}
     jobs = [resolve(m, spec, bags, read_samples) for spec in expand(m)]
     records = [None if j.error else load_record(out, j) for j in jobs]
@@ -85,19 +93,30 @@ def run_batch(manifest, out, workers=None, scheduler=None, progress=True, save_e
     bar = RunsBar(len(jobs), sum(r is not None for r in records),
                   sum(r is not None and r["batch"]["status"] != "ok" for r in records), progress)
     try:
-        if todo:
-            n = max(1, min(workers or os.cpu_count() or 1, len(todo)))
+        pending, attempt = todo, 1
+        while pending:
+            n = max(1, min(workers or os.cpu_count() or 1, len(pending)))
             backend = DaskBackend(scheduler, n) if scheduler else PoolBackend(n)
-            _execute(backend, m, out, jobs, records, todo, bar, save_every)
+            pending = _execute(backend, m, out, jobs, records, pending, bar, save_every,
+                               last=attempt == MAX_ATTEMPTS)
+            attempt += 1
     finally:
         bar.close()
     res = write_results(out, m, jobs, records)
     return BatchResult(res, len(todo) + sum(1 for j in jobs if j.error), skipped)
 
 
-def _execute(backend, m, out, jobs, records, todo, bar, save_every):
-    """Submit the runs of ``todo``; record each as it finishes (and the results now and then)."""
+#: Rounds of a run whose worker process died (killed, out of memory, a crash) before it
+#: finished: the runs a dead worker took down with it are run again in a fresh pool.
+MAX_ATTEMPTS = 3
+
+
+def _execute(backend, m, out, jobs, records, todo, bar, save_every, last=True):
+    """Submit the runs of ``todo``; record each as it finishes (and the results now and
+    then).  Returns the runs to try again: those whose worker process died (unless
+    ``last``, when they are recorded as failed, to retry in a later batch)."""
     finished = False
+    again = {}
     try:
         futures = {}
         for h, idx in todo.items():
@@ -107,7 +126,11 @@ def _execute(backend, m, out, jobs, records, todo, bar, save_every):
         for fut in backend.as_completed(list(futures)):
             h = futures[fut]
             job = jobs[todo[h][0]]
-            rec = make_record(job, _outcome(fut))
+            outcome = _outcome(fut)
+            if outcome.get("worker_died") and not last:
+                again[h] = todo[h]
+                continue
+            rec = make_record(job, outcome)
             save_record(out, job, rec)
             for i in todo[h]:
                 records[i] = rec
@@ -118,12 +141,19 @@ def _execute(backend, m, out, jobs, records, todo, bar, save_every):
         finished = True
     finally:
         backend.close(cancel=not finished)
+    return again
 
 
 def _outcome(fut):
-    """A future's result; an unexpected error becomes a failed run to retry next time."""
+    """A future's result; an unexpected error becomes a failed run to retry next time (a
+    dead worker process: ``worker_died``, run again in this batch)."""
+    from concurrent.futures.process import BrokenProcessPool
     try:
         return fut.result()
+    except BrokenProcessPool as exc:
+        return {"status": "failed", "error": f"the worker process died before the run "
+                f"finished ({exc}); {MAX_ATTEMPTS} attempts", "error_type": "WorkerDied",
+                "retry": True, "worker_died": True}
     except Exception as exc:  # noqa: BLE001 - a worker's crash must not stop the batch
         return {"status": "failed", "error": f"{type(exc).__name__}: {exc}",
                 "error_type": type(exc).__name__, "retry": True}
