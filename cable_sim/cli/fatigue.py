@@ -41,6 +41,10 @@ def add_fatigue_args(p):
     p.add_argument("--repeating", action="store_true", help="the record is one period of a "
                    "repeating motion: count it closed on itself (default: ASTM E1049-85 "
                    "counting of the record, residue as half cycles)")
+    p.add_argument("--start", type=float, help="count from this time, s (default: the first "
+                   "sample)")
+    p.add_argument("--end", type=float, help="count up to this time, s (default: the last "
+                   "sample); with --repeating, start to end is the repeating period")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
@@ -85,7 +89,11 @@ def _option(args, name, flag, positive=True):
 def fatigue_spec(args):
     """The ``[fatigue]`` spec the options (over an optional scene) describe, checked."""
     if args.scene:
-        fat = load_scene(args.scene).fatigue
+        scene = load_scene(args.scene)
+        if not scene.fatigue_given and not args.basquin:
+            raise SceneError(f"{args.scene}: has no [fatigue] section, so it has no S-N curve "
+                             "to use; give --basquin m=..,Sc=..,Nc=..")
+        fat = scene.fatigue
     elif args.basquin:
         fat = FatigueSpec(stress_factor=1.0)
     else:
@@ -121,16 +129,35 @@ def fatigue_spec(args):
     return fat
 
 
+def _window(args, t, values):
+    """The samples between --start and --end (both optional)."""
+    if args.start is None and args.end is None:
+        return t, values, None
+    a = t[0] if args.start is None else args.start
+    b = t[-1] if args.end is None else args.end
+    for flag, v in (("--start", a), ("--end", b)):
+        if not math.isfinite(v):
+            raise SceneError(f"{flag} must be a finite time, got {v!r}")
+    sel = (t >= a - 1e-9) & (t <= b + 1e-9)
+    if b <= a or sel.sum() < 2:
+        raise SceneError(f"{args.history}: --start {a:g} to --end {b:g} s holds "
+                         f"{int(sel.sum())} samples (the record runs {t[0]:g} to {t[-1]:g} s)")
+    return t[sel], values[sel], (float(a), float(b))
+
+
 def cmd_fatigue(args):
     """``cable-sim fatigue``: the same counting and damage as ``life``, on a measured history."""
     from cable_sim.fatigue.assessment import life_table
     from cable_sim.runs.life import make_curve, material
     fat = fatigue_spec(args)
     t, values = read_column(args.history, args.column)
+    t, values, window = _window(args, t, values)
     name = args.column
     res = life_table(t, values[:, None], [name], make_curve(fat), fat.methods, material(fat),
                      stress_factor=fat.stress_factor, hysteresis=fat.hysteresis,
-                     closed=args.repeating)
+                     closed=args.repeating,
+                     cycle_time=window[1] - window[0] if window and args.repeating else None,
+                     window_end=window[1] if window and args.repeating else None)
     counting = ("closed (the record repeats)" if args.repeating
                 else "ASTM E1049-85, residue as half cycles")
     out = {"history": str(args.history), "column": name, "samples": len(t),

@@ -1,9 +1,8 @@
 """``cable-sim study``: error against run time over ladders of discretisations."""
 
-import sys
 from dataclasses import asdict
-from pathlib import Path
 
+from cable_sim.cli.outputs import check_writable_folder
 from cable_sim.io.jsonio import dumps
 from cable_sim.scene import SceneError, load_scene
 
@@ -13,8 +12,9 @@ def add_study_args(p):
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene key (repeatable)")
-    p.add_argument("--quantity", choices=("life", "peak_strain", "tip"), default="life",
-                   help="quantity whose error is measured (default %(default)s)")
+    p.add_argument("--quantity", choices=("life", "peak_strain", "tip"), default=None,
+                   help="quantity whose error is measured (default: life for a dynamic scene "
+                   "with a [fatigue] section, else tip)")
     p.add_argument("--levels", type=int, default=3,
                    help="rungs per ladder, refinements by 2 (default %(default)s)")
     p.add_argument("--tolerance", type=float, default=0.05,
@@ -22,19 +22,23 @@ def add_study_args(p):
                    "(default %(default)s)")
     p.add_argument("--out", help="write study.csv and study.png here")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
 def cmd_study(args):
     """``cable-sim study``."""
     from cable_sim.runs import study
     scene = load_scene(args.scene, args.overrides)
-    if args.levels < 2:
-        raise SceneError("--levels must be at least 2")
-    say = None if args.json else (lambda m: print(f"  running {m}", file=sys.stderr, flush=True))
-    rungs, refs = study.run_study(scene, args.quantity, args.levels, progress=say)
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+    if not 2 <= args.levels <= 8:
+        raise SceneError("--levels must be in 2..8 (each rung doubles the work)")
+    if not (args.tolerance > 0 and args.tolerance < float("inf")):
+        raise SceneError(f"--tolerance must be a finite number > 0, got {args.tolerance}")
+    args.quantity = args.quantity or study.default_quantity(scene)
+    study.check_quantity(scene, args.quantity)
+    out = check_writable_folder(args.out) if args.out else None
+    rungs, refs = study.run_study(scene, args.quantity, args.levels,
+                                  progress=not (args.json or args.quiet))
+    if out:
         study.write_csv(out / "study.csv", rungs)
         study.plot(out / "study.png", rungs, args.quantity, args.tolerance)
     best = study.cheapest(rungs, args.tolerance)

@@ -86,6 +86,10 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     ``damage_rate_per_s``, ``critical_point``, ``cycle_time_s``, ``counted``; the error
     estimate then also gives the critical point's relative life error.
     """
+    if life and not scene.dynamic:
+        raise SceneError(f"{scene.path}: a static scene has no load cycles to count: a life "
+                         "needs a dynamic scene (e.g. scenes/cantilever_swing.toml); use "
+                         "cable-sim run for its strains")
     if life and not scene.fatigue_given:
         raise SceneError(f"{scene.path}: has no [fatigue] section: a life needs the cable's "
                          "S-N curve (fatigue.m, fatigue.Sc, fatigue.Nc) and, for mean-stress "

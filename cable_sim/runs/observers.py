@@ -133,7 +133,7 @@ class ReactionRecorder:
 
 #: Principal strain beyond which the St. Venant-Kirchhoff material's answers are no longer
 #: small-strain ones: the summary and the batch table flag the run.
-SMALL_STRAIN = 0.05
+SMALL_STRAIN = 0.1
 
 
 class StrainGuard:

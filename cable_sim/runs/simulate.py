@@ -121,6 +121,11 @@ def _installed(scene, sim):
             return installed_state(scene, sim)
         except SolverError as exc:
             free = free_joints(sim)
+            n = sim.cable.n_elements
+            if not free and n > 100:
+                raise SolverError(f"{exc}; with {n} elements the static solver's tolerance "
+                                  "meets the round-off of the tangent (a few hundred elements "
+                                  "is its limit): use fewer elements") from None
             if not free:
                 raise
             raise SceneError(

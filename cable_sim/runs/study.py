@@ -72,30 +72,65 @@ def ladders(scene, levels=3):
     return out
 
 
-def run_study(scene, quantity="life", levels=3, progress=None):
-    """Run every ladder; returns (rungs, references) with errors and observed orders."""
+def default_quantity(scene):
+    """``life`` for a dynamic scene with fatigue data, else ``tip``."""
+    return "life" if scene.fatigue_given and scene.dynamic else "tip"
+
+
+def check_quantity(scene, quantity):
+    """The quantity a scene can give, before any rung runs (SceneError otherwise)."""
+    from cable_sim.scene import SceneError
     if quantity not in QUANTITIES:
-        raise ValueError(f"quantity must be one of {QUANTITIES}")
+        raise SceneError(f"--quantity must be one of {', '.join(QUANTITIES)}")
+    if quantity != "tip" and not scene.fatigue_given:
+        raise SceneError(f"{scene.path}: --quantity {quantity} needs the scene's [fatigue] "
+                         "section (this scene has none); use --quantity tip")
+    if quantity == "life" and not scene.dynamic:
+        raise SceneError(f"{scene.path}: --quantity life needs a dynamic scene (a static "
+                         "one has no load cycles); use --quantity tip or peak_strain")
+
+
+def rung_cost(scene, key, value):
+    """Relative cost of a rung: elements times steps, against the scene's own setting."""
+    c, sv = scene.cable, scene.solver
+    if key == "cable.elements":
+        return value / c.elements
+    return sv.dt / value
+
+
+def run_study(scene, quantity="life", levels=3, progress=False):
+    """Run every ladder; returns (rungs, references) with errors and observed orders.
+
+    ``progress``: report on stderr (``io.progress.Progress``) in units of the scene's own
+    run's cost (elements times steps), so the time left is estimated from the rungs done.
+    """
+    from cable_sim.io.progress import Progress
+    check_quantity(scene, quantity)
     base = scene
     life = quantity != "tip"
+    all_ladders = ladders(scene, levels)
+    total = sum(rung_cost(scene, k, v) for ladder in all_ladders.values() for k, v in ladder)
+    bar = Progress(total, "runs of the scene's cost", "study", enabled=bool(progress))
+    done = 0.0
     rungs, refs = [], {}
     # Warm-up (compiled kernels, imports) so the first rung's time is not inflated.
     warm = {"solver.error_estimate": "none"}
     if scene.dynamic:
         warm.update({"scene.duration": 10 * scene.solver.dt, "trajectory.repeat": 1})
     run_job(variant(base, warm), life=False)
-    for name, ladder in ladders(scene, levels).items():
+    for name, ladder in all_ladders.items():
         sc0 = base
         if name.endswith("_integration"):
             sc0 = variant(base, {"cable.integration": name.replace("_integration", "")})
         row = []
         for key, value in ladder:
             sc = variant(sc0, {key: value})
-            if progress:
-                progress(f"{name}: {key} = {value:g}")
+            bar.update(done, note=f"running {name}: {key} = {value:g}")
             t0 = time.perf_counter()
             job = run_job(sc, life=life)
             wall = time.perf_counter() - t0
+            done += rung_cost(scene, key, value)
+            bar.update(done, note=f"done {name}: {key} = {value:g}")
             q, est = _quantity(job, quantity)
             row.append(Rung(name, key, value, job.summary["run_time_s"], q, est,
                             extra={"total_wall_s": wall}))
@@ -107,6 +142,7 @@ def run_study(scene, quantity="life", levels=3, progress=None):
             if a.error > 0 and b.error > 0:
                 b.order = math.log2(a.error / b.error)
         rungs += row
+    bar.close(note="done")
     # A rung refines one setting; its other settings stay at the scene's own values, whose
     # errors (the coarsest rung of each other ladder) add to its own.
     base_err = {v: next(r.error for r in rungs if r.variant == v) for v in refs}

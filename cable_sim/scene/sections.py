@@ -22,9 +22,14 @@ MAX_GRAVITY = 1e3       # m/s^2: 100 g
 MAX_FORCE = 1e9         # N
 MAX_TIME = 1e7          # s: 116 days of simulated time
 
-#: Largest mesh a scene may ask for: a chain of this many elements needs well under 1 GB
-#: on the sparse path; beyond it the run would exhaust memory before saying why.
-MAX_ELEMENTS = 20_000
+#: Largest mesh a scene may ask for.  Memory would allow 20000 elements on the sparse path
+#: (about 1 GB), but the installed-state solver does not get there: its Newton tolerance
+#: (1e-10 m on the corrections) meets the round-off floor of the tangent, whose condition
+#: number grows as n^4, between 300 and 1000 elements (a 1000-element cable under no load
+#: at all already fails).  500 is the largest mesh verified to build, solve and step
+#: (tests/cli/test_bad_input.py::test_largest_mesh_runs); a thick, short mesh may fail
+#: below it, with exit 3 and a message saying why.
+MAX_ELEMENTS = 500
 
 
 @dataclass(frozen=True)
@@ -149,7 +154,7 @@ class SolverSpec:
                               ("auto", "both", "step_doubling", "mesh_doubling", "none"))
     max_strain: float = key("float", 0.3, "largest principal Green-Lagrange strain a run may "
                             "reach; beyond it the run stops (exit 3): the St. Venant-Kirchhoff "
-                            "material turns unstable in compression at -1/3; above 0.05 "
+                            "material turns unstable in compression at -1/3; above 0.1 "
                             "(beyond small strain) the summary warns", positive=True,
                             high=10.0)
     output_every: int = key("int", 1, "record every n-th step (fatigue counts every step "
