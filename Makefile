@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test bench chromium docs clean
+.PHONY: setup demo test fuzz bench chromium docs clean
 
 setup: $(STAMP)
 
@@ -20,6 +20,11 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+# The long property-based fuzz of bad inputs (tests/cli/test_fuzz.py): random seeds, 400
+# examples per input kind (make test runs 30 fixed ones).
+fuzz: setup
+	HYPOTHESIS_PROFILE=fuzz $(PY) -m pytest -q tests/cli/test_fuzz.py
 
 # Debian's Chromium for tests/viz/test_web_viewer.py (skipped without it); needs root,
 # as in CI. Does nothing when Chromium is already installed.
