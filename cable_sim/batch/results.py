@@ -142,6 +142,14 @@ def write_results(out, m, jobs, records):
     return res
 
 
+def percent(rel):
+    """A relative error estimate as ``~8.3 %``, ``~53 %``, ``~168 %`` (or ``inf``)."""
+    if rel == "inf" or not math.isfinite(float(rel)):
+        return "inf"
+    p = 100 * float(rel)
+    return f"~{p:.0f} %" if p >= 10 else f"~{p:.2g} %"
+
+
 def _fmt(v):
     if isinstance(v, float):
         return f"{v:.4g}"
@@ -179,11 +187,13 @@ def format_ranking(res, limit=10):
                     e["trajectory"] if c == "trajectory" else e["values"][c] for c in cols]
             life = _num(e["critical_life_repeats"][method])
             rel = e["error_life_rel"]
-            est = "" if rel is None else ("inf" if rel == "inf" else f"~{100 * float(rel):.2g} %")
+            est = "" if rel is None else percent(rel)
             note = (f"strain {e['peak_strain']:.3g}: beyond small strain" if e["warnings"]
                     and e["peak_strain"] is not None else "; ".join(e["warnings"]))
             rows.append([str(rank + 1), name] + [_fmt(v) for v in vals]
                         + [e["critical_point"], f"{life:.4g}", est, e["run_id"], note])
+        if not any(r[-1] for r in rows):            # no run has a note: no column
+            head, rows = head[:-1], [r[:-1] for r in rows]
         widths = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
         for r in [head] + rows:
             lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())

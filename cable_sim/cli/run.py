@@ -3,6 +3,7 @@
 import tempfile
 from pathlib import Path
 
+from cable_sim.batch.results import percent
 from cable_sim.cli.common import scene_and_samples
 from cable_sim.cli.outputs import OutputFolder, check_writable_file, result_files
 from cable_sim.io.jsonio import dumps
@@ -29,7 +30,7 @@ def print_summary(summary):
         d = f", drive {r['peak_drive_torque']:.4g}" if "peak_drive_torque" in r else ""
         e = ""
         if "drive" in err.get("reactions_rel", {}).get(jn, {}):
-            e = f" (~{100 * err['reactions_rel'][jn]['drive']:.2g} %)"
+            e = f" ({percent(err['reactions_rel'][jn]['drive'])})"
         print(f"joint {jn:<10} peak force {r['peak_force_N']:.4g} N, torque "
               f"{r['peak_torque_Nm']:.4g} N m{d}{e}")
 
@@ -43,11 +44,11 @@ def format_estimate(err):
         return "none (solver.error_estimate = none)"
     parts = []
     if err.get("life_rel") is not None:
-        parts.append(f"life at {err['life_point']} ~{100 * err['life_rel']:.2g} %")
+        parts.append(f"life at {err['life_point']} {percent(err['life_rel'])}")
     rr = [(jn, v["drive"]) for jn, v in err.get("reactions_rel", {}).items() if "drive" in v]
     if rr:
         jn, v = max(rr, key=lambda x: x[1])
-        parts.append(f"drive torque of {jn} ~{100 * v:.2g} %")
+        parts.append(f"drive torque of {jn} {percent(v)}")
     if not err.get("tip_held", False):
         parts.append(f"tip {err['tip_position_norm_m']:.3g} m")
     if not parts:

@@ -229,3 +229,16 @@ def test_batch_ranking_shows_the_error_estimate(inputs):
            "grouped_keys": []}
     text = format_ranking(res)
     assert "error est." in text and "~8 %" in text
+
+
+def test_progress_of_companions_and_calibration_in_plain_lines(inputs):
+    """One reporter everywhere: the error-estimate companions and the calibration report
+    progress; stderr is not a terminal here, so plain lines without carriage returns."""
+    rc, _, err = cli("life", "p.toml", "--set", "solver.error_estimate=both")
+    assert rc == 0, err
+    assert "error estimate (2 dt) [" in err and "error estimate (2x mesh) [" in err
+    assert "\r" not in err
+    rc, _, err = cli("calibrate", SCENES / "clamped_release.toml",
+                     SCENES / "clamped_release_measured.csv", "--max-sims", "2")
+    assert rc in (0, 4), err
+    assert "calibrate" in err and "[" in err and "\r" not in err
