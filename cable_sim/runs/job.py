@@ -149,10 +149,11 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         summary["joint_reactions"] = rec["reactions"].summary()
     if sim.trajectory is not None and hasattr(sim.trajectory, "cycle_time"):
         tr = sim.trajectory
-        summary["trajectory"] = {"source": tr.source, "samples": len(tr.t),
+        source = getattr(tr, "source", "trajectory")
+        summary["trajectory"] = {"source": source, "samples": len(tr.t),
                                  "interpolation": tr.interpolation, "repeat": tr.repeat,
                                  "cycle_time_s": tr.cycle_time,
-                                 "text": describe(tr, relative_source(tr.source))}
+                                 "text": describe(tr, relative_source(source))}
     columns = hist.columns()
     pr = rec["points"]
     if life:
