@@ -82,6 +82,10 @@ def estimate_error(scene, summary, trajectory_samples=None, setup=None, companio
         for key in ("life_method", "critical_point"):
             if key in m_:
                 out[key] = m_[key]
+        if "reactions_rel" in t_ and "reactions_rel" in m_:
+            out["reactions_rel"] = {
+                jn: {k: float(np.hypot(v, m_["reactions_rel"].get(jn, {}).get(k, 0.0)))
+                     for k, v in r.items()} for jn, r in t_["reactions_rel"].items()}
     out["method"] = method
     out["companion_run_time_s"] = time.perf_counter() - t0
     return out

@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cable_sim.mechanics.trajectory import describe
 from cable_sim.runs.estimate import run
 from cable_sim.runs.frames import FrameRecorder
 from cable_sim.runs.life import damage_columns, life_of, scene_points, strain_recovery
@@ -29,16 +30,14 @@ def life_change(main, comp, factor):
     worst, where = 0.0, crit
     for name, by_method in lives.items():
         a, b = by_method[m], comp["life_repeats"][name][m]
-        if not (np.isfinite(a) and a > 0):
+        if not (np.isfinite(a) and a > 0) and a != b:
             continue
         if min(a, b) > RELEVANT_LIFE_RATIO * crit_life:
             continue
-        rel = abs(a - b) * factor / a if np.isfinite(b) else float("inf")
+        rel = relative_difference(a, b, factor)
         if rel > worst:
             worst, where = rel, name
-    a, b = crit_life, comp["life_repeats"][crit][m]
-    crit_rel = (abs(a - b) * factor / a if np.isfinite(a) and a > 0 and np.isfinite(b)
-                else float("nan"))
+    crit_rel = relative_difference(crit_life, comp["life_repeats"][crit][m], factor)
     return {"life_point": where, "life_method": m, "life_rel": worst,
             "critical_point": crit, "critical_life_rel": crit_rel}
 
@@ -66,6 +65,44 @@ class JobResult:
     life: dict = None
     frames: FrameRecorder = None
     sim: object = None
+    #: the counted window (start, end) of the life, s
+    window: tuple = None
+
+
+def relative_source(source):
+    """A trajectory's source for messages, paths relative to the current folder."""
+    from cable_sim.scene.load import relative_to_cwd
+    head, sep, rest = source.partition(" ")
+    return relative_to_cwd(head) + sep + rest if head.startswith("/") else source
+
+
+def relative_difference(a, b, factor):
+    """``|a - b| factor / |a|`` of a main run's value ``a`` and its companion's ``b``: 0
+    when they agree (also two infinite or two zero lives), inf when only one is zero or
+    infinite."""
+    if a == b:
+        return 0.0
+    if not (np.isfinite(a) and np.isfinite(b)) or a == 0:
+        return float("inf")
+    return abs(a - b) * factor / abs(a)
+
+
+def reactions_rel(main, comp, factor):
+    """Relative error estimate of every joint's peak force, torque and drive torque."""
+    out = {}
+    for jn, r in main.items():
+        c = comp.get(jn, {})
+        out[jn] = {k.split("_")[1] if k != "peak_drive_torque" else "drive":
+                   relative_difference(v, c[k], factor) for k, v in r.items() if k in c}
+    return out
+
+
+def tip_held(scene):
+    """True when the cable's free end (the tip) is attached to something: its error
+    estimate then says nothing about the run (it is zero by construction)."""
+    if scene.cables:
+        return bool(scene.cables[-1].end_link)
+    return scene.has_robot and bool(scene.attach.end_link)
 
 
 def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=False,
@@ -77,6 +114,10 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     ``damage_rate_per_s``, ``critical_point``, ``cycle_time_s``, ``counted``; the error
     estimate then also gives the critical point's relative life error.
     """
+    if life and not scene.dynamic:
+        raise SceneError(f"{scene.path}: a static scene has no load cycles to count: a life "
+                         "needs a dynamic scene (e.g. scenes/cantilever_swing.toml); use "
+                         "cable-sim run for its strains")
     if life and not scene.fatigue_given:
         raise SceneError(f"{scene.path}: has no [fatigue] section: a life needs the cable's "
                          "S-N curve (fatigue.m, fatigue.Sc, fatigue.Nc) and, for mean-stress "
@@ -106,30 +147,42 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     companion = {}
 
     def comp_setup(sim):
-        # the same points (by arc length) on the companion's mesh (mesh doubling refines it)
-        companion["points"] = PointRecorder(sim.cable, scene_points(sim.scene),
-                                            every_step=True,
-                                            recovery=strain_recovery(sim.scene),
-                                            model=sim.model)
-        obs = [companion["points"]]
+        obs = []
+        if life:
+            # the same points (by arc length) on the companion's mesh (mesh doubling refines it)
+            companion["points"] = PointRecorder(sim.cable, scene_points(sim.scene),
+                                                every_step=True,
+                                                recovery=strain_recovery(sim.scene),
+                                                model=sim.model)
+            obs.append(companion["points"])
         if sim.robot is not None:
             companion["reactions"] = ReactionRecorder(sim)
             obs.append(companion["reactions"])
         return obs
 
     def hook(csim, factor):
-        out = life_change(life_of(scene, rec["sim"], rec["points"]),
-                          life_of(csim.scene, csim, companion["points"]), factor)
-        if "reactions" in rec and "reactions" in companion:
-            out.update(reaction_change(rec["reactions"].summary(),
-                                       companion["reactions"].summary(), factor))
+        out = {}
+        if "reactions" in companion:
+            main_r, comp_r = rec["reactions"].summary(), companion["reactions"].summary()
+            out["reactions_rel"] = reactions_rel(main_r, comp_r, factor)
+            out.update(reaction_change(main_r, comp_r, factor))
+        if life:
+            out.update(life_change(life_of(scene, rec["sim"], rec["points"]),
+                                   life_of(csim.scene, csim, companion["points"]), factor))
         return out
 
     summary, sim, _ = run(scene, [hist], progress=progress, trajectory_samples=trajectory_samples,
-                          setup=setup, companion_setup=comp_setup if life else None,
-                          companion_hook=hook if life else None)
+                          setup=setup, companion_setup=comp_setup, companion_hook=hook)
+    summary["error_estimate"]["tip_held"] = tip_held(scene)
     if "reactions" in rec:
         summary["joint_reactions"] = rec["reactions"].summary()
+    if sim.trajectory is not None and hasattr(sim.trajectory, "cycle_time"):
+        tr = sim.trajectory
+        source = getattr(tr, "source", "trajectory")
+        summary["trajectory"] = {"source": source, "samples": len(tr.t),
+                                 "interpolation": tr.interpolation, "repeat": tr.repeat,
+                                 "cycle_time_s": tr.cycle_time,
+                                 "text": describe(tr, relative_source(source))}
     columns = hist.columns()
     pr = rec["points"]
     if life:
@@ -142,12 +195,65 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     if life:
         res = life_of(scene, sim, pr)
         traj = sim.trajectory
+        cycle = scene.fatigue.cycle_time or (traj.cycle_time if traj is not None
+                                             else res["window_s"])
+        hours = {p: {m: v * cycle / 3600.0 for m, v in lives.items()}
+                 for p, lives in res["life_repeats"].items()}
+        per_year = scene.fatigue.hours_per_year
         summary.update(points=res["points"], life_repeats=res["life_repeats"],
+                       life_hours=hours,
+                       life_years={p: {m: v / per_year for m, v in h.items()}
+                                   for p, h in hours.items()},
+                       operating_hours_per_year=per_year,
                        damage_per_repeat=res["damage_per_repeat"],
                        damage_rate_per_s=res["damage_rate_per_s"],
-                       critical_point=res["critical_point"],
-                       cycle_time_s=(traj.cycle_time if traj is not None else res["window_s"]),
+                       critical_point=res["critical_point"], cycle_time_s=cycle,
                        counted=scene.fatigue.quantity, counted_closed=res["counted_closed"])
         result.life = res
+        series = pr.series(scene.fatigue.quantity)[keep] * scene.fatigue.stress_factor
+        columns.update({f"counted:{p.name}": series[:, j] for j, p in enumerate(pr.points)})
         columns.update({k: v[keep] for k, v in damage_columns(scene, pr).items()})
+        end = traj.duration if traj is not None and traj.repeat > 1 else float(pr.t[-1])
+        result.window = (end - res["window_s"], end)
     return result
+
+
+def history_units(result):
+    """``history.json``: every ``history.csv`` column's unit and meaning, and how the
+    life is counted from the ``counted:<point>`` columns (a command that reproduces it)."""
+    from cable_sim.mechanics.strain import QUANTITIES
+    scene = result.scene
+    cols = {"t": "s, simulated time (the installed state at 0; the start-up cycle included)"}
+    for c in ("tip_x", "tip_y", "tip_z"):
+        cols[c] = f"m, {c[-1]} of the cable's free end, world frame"
+    fat = scene.fatigue
+    for name in result.columns:
+        q, _, point = name.partition(":")
+        if q in QUANTITIES:
+            cols[name] = QUANTITIES[q] + (" (the cable's, before fatigue.stress_factor)"
+                                          if q != "axial_strain" else "")
+        elif q == "counted":
+            unit = "1" if fat.quantity == "axial_strain" else "Pa"
+            cols[name] = (f"{unit}, what the life counts: {fat.quantity} x stress_factor "
+                          f"{fat.stress_factor:g}")
+        elif q == "damage":
+            cols[name] = (f"1, Miner damage since t = 0 ({fat.methods[0]}, residue as half "
+                          "cycles)")
+    out = {"columns": cols, "rows": "every solver.output_every-th step "
+           f"({scene.solver.output_every}); the life counts every step"}
+    if result.life is not None:
+        a, b = result.window
+        closed = result.life["counted_closed"]
+        crit = result.life["critical_point"]
+        out["life"] = {
+            "counted_from_s": a, "counted_to_s": b, "closed": closed,
+            "how": ("the life is the rainflow count of counted:<point> between "
+                    "counted_from_s and counted_to_s" + (", closed on itself (one repeat)"
+                                                          if closed else ", open")),
+            "reproduce": (f"cable-sim fatigue history.csv --column counted:{crit} --scene "
+                          f"{scene.path} --scale 1 --start {a:.10g} --end {b:.10g}"
+                          + (" --repeating" if closed else "")
+                          + (" (exact with solver.output_every = 1)"
+                             if scene.solver.output_every > 1 else "")),
+        }
+    return out

@@ -113,11 +113,12 @@ def damage_columns(scene, recorder):
     return {f"damage:{p.name}": dmg[:, j] for j, p in enumerate(recorder.points)}
 
 
-def format_table(result, quantity, named=(), shown=5):
+def format_table(result, quantity, summary=None, named=(), shown=5):
     """The paper's Table 3 layout: life in repeats, points as rows, methods as columns.
 
     The scene's own points (``named``) are all shown, then the ``shown`` default points of
-    shortest life; the rest are in the JSON summary.
+    shortest life (the rest are in the JSON summary); with the run's ``summary``, the
+    critical point's life in hours and years below.
     """
     methods = result["methods"]
     crit = result["critical_point"]
@@ -139,4 +140,12 @@ def format_table(result, quantity, named=(), shown=5):
     if hidden > 0:
         lines.append(f"({hidden} more points of longer life: --json or --out summary.json)")
     lines.append(f"* shortest life: {crit}")
+    if summary is not None and "life_hours" in summary:
+        cyc, per_year = summary["cycle_time_s"], summary["operating_hours_per_year"]
+        lines.append(f"  in operation ({cyc:g} s a cycle, fatigue.cycle_time; {per_year:g} h a "
+                     "year, fatigue.hours_per_year):")
+        for m in methods:
+            h, y = summary["life_hours"][crit][m], summary["life_years"][crit][m]
+            lines.append(f"  {m:<10} {result['life_repeats'][crit][m]:.3e} repeats = "
+                         f"{h:.4g} h = {y:.3g} years")
     return "\n".join(lines)

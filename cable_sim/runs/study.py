@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
+from cable_sim.io.progress import Progress
 from cable_sim.runs.job import run_job
-from cable_sim.scene import variant
+from cable_sim.scene import SceneError, variant
 
 QUANTITIES = ("life", "peak_strain", "tip")
 
@@ -47,8 +48,28 @@ class Rung:
 
 
 def default_quantity(scene):
-    """``life`` for a scene with fatigue data, else the peak strain at its points."""
-    return "life" if scene.fatigue_given else "peak_strain"
+    """``life`` for a dynamic scene with fatigue data, else the peak strain at its points."""
+    return "life" if scene.fatigue_given and scene.dynamic else "peak_strain"
+
+
+def check_quantity(scene, quantity):
+    """The quantity a scene can give, before any rung runs (SceneError otherwise)."""
+    if quantity not in QUANTITIES:
+        raise SceneError(f"--quantity must be one of {', '.join(QUANTITIES)}")
+    if quantity == "life" and not scene.fatigue_given:
+        raise SceneError(f"{scene.path}: --quantity life needs the scene's [fatigue] section "
+                         "(this scene has none); use --quantity peak_strain or tip")
+    if quantity == "life" and not scene.dynamic:
+        raise SceneError(f"{scene.path}: --quantity life needs a dynamic scene (a static "
+                         "one has no load cycles); use --quantity peak_strain or tip")
+
+
+def rung_cost(scene, key, value):
+    """Relative cost of a rung: elements times steps, against the scene's own setting."""
+    c, sv = scene.cable, scene.solver
+    if key == "cable.elements":
+        return value / c.elements
+    return sv.dt / value
 
 
 def _quantity(job, quantity):
@@ -91,11 +112,14 @@ def ladders(scene, levels=3, elements=None):
     return out
 
 
-def run_study(scene, quantity=None, levels=3, progress=None, elements=None):
-    """Run every ladder; returns (rungs, references) with errors and observed orders."""
+def run_study(scene, quantity=None, levels=3, progress=False, elements=None):
+    """Run every ladder; returns (rungs, references) with errors and observed orders.
+
+    ``progress``: report on stderr (``io.progress.Progress``) in units of the scene's own
+    run's cost (elements times steps), so the time left is estimated from the rungs done.
+    """
     quantity = quantity or default_quantity(scene)
-    if quantity not in QUANTITIES:
-        raise ValueError(f"quantity must be one of {QUANTITIES}")
+    check_quantity(scene, quantity)
     life = quantity == "life"
     rungs, refs = [], {}
     # Warm-up (compiled kernels, imports) so the first rung's time is not inflated.
@@ -103,6 +127,9 @@ def run_study(scene, quantity=None, levels=3, progress=None, elements=None):
     if scene.dynamic:
         warm.update({"scene.duration": 10 * scene.solver.dt, "trajectory.repeat": 1})
     plan = ladders(scene, levels, elements)
+    total = sum(rung_cost(scene, k, v) for _, ladder in plan.values() for k, v in ladder)
+    bar = Progress(total, "runs of the scene's cost", "study", enabled=bool(progress))
+    done = 0.0
     for changes, _ in plan.values():
         run_job(variant(scene, {**changes, **warm}), life=False)
     rows = {}
@@ -111,16 +138,18 @@ def run_study(scene, quantity=None, levels=3, progress=None, elements=None):
         row = []
         for key, value in ladder:
             sc = variant(sc0, {key: value})
-            if progress:
-                progress(f"{name}: {key} = {value:g}")
+            bar.update(done, note=f"running {name}: {key} = {value:g}")
             t0 = time.perf_counter()
             job = run_job(sc, life=life)
             wall = time.perf_counter() - t0
+            done += rung_cost(scene, key, value)
+            bar.update(done, note=f"done {name}: {key} = {value:g}")
             q, est = _quantity(job, quantity)
             row.append(Rung(name, key, value, job.summary["run_time_s"], q, est,
                             extra={"total_wall_s": wall}))
         rows[name] = row
         refs[name] = _reference(row)
+    bar.close(note="done")
     mesh = [n for n in rows if n != "dt"]
     if mesh:
         best = min(mesh, key=lambda n: _last_change(rows[n]))
