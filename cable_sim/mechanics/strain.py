@@ -86,9 +86,18 @@ def stress_from_strain(eps, material):
     return lam * tr[..., None, None] * np.eye(3) + 2 * mu * eps
 
 
-def counted_quantities(eps, S):
-    """All counted quantities from strain and stress tensors (..., 3, 3): name -> (...)."""
-    p = np.linalg.eigvalsh(S)                       # ascending principal stresses
+def counted_quantities(eps, S, uniaxial=False):
+    """All counted quantities from strain and stress tensors (..., 3, 3): name -> (...).
+
+    ``uniaxial``: the stress is ``S_11`` alone (a beam-theory element's fibre), whose
+    principal values are ``S_11`` and two zeros (no eigen-solve needed).
+    """
+    if uniaxial:
+        s11 = S[..., 0, 0]
+        zero = np.zeros_like(s11)
+        p = np.stack([np.minimum(s11, zero), zero, np.maximum(s11, zero)], axis=-1)
+    else:
+        p = np.linalg.eigvalsh(S)                   # ascending principal stresses
     absmax = np.where(np.abs(p[..., 0]) > np.abs(p[..., 2]), p[..., 0], p[..., 2])
     dev = S - np.trace(S, axis1=-2, axis2=-1)[..., None, None] / 3 * np.eye(3)
     vm = np.sqrt(1.5 * np.einsum("...ij,...ij->...", dev, dev))
@@ -126,6 +135,12 @@ class PointEvaluator:
         self._weights = samples[4]             # (P, S): point strain = W @ sample strain
         self._supports = (self._find_supports(model)
                           if recovery == "reaction" and model is not None else [])
+        if self._supports:
+            idx = [i for i, _, _ in self._supports]
+            self._support_index = np.array(idx, int)
+            self._end_strain = el.end_strain_operator(
+                [self.points[i].element for i in idx], [e for _, e, _ in self._supports],
+                [self.points[i].y for i in idx], [self.points[i].z for i in idx])
 
     def _find_supports(self, model):
         """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, rows
@@ -185,26 +200,49 @@ class PointEvaluator:
                 W[i, j] = w
         return e_s, xi_s, y_s, z_s, W
 
-    def evaluate(self, q, lam=None, v=None, t=0.0):
-        """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q
-        (with the multipliers ``lam`` and velocities ``v``, supported ends' strain from the
-        reaction when the evaluator was made with ``recovery = "reaction"``)."""
+    def element_vectors(self, q):
+        """Element nodal vectors (..., ne, k, 3) of coordinates q (..., n)."""
         el = self.cable.element
-        X = el.element_vectors(q[: self.cable.n])
+        k = el.element_dofs.shape[1] // 3
+        q = np.asarray(q)[..., : self.cable.n]
+        return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
+
+    def evaluate(self, q, lam=None, v=None, t=0.0):
+        """Strain tensors (..., P, 3, 3), stresses and quantities at coordinates q (n,) or a
+        block of them (T, n) (with ``lam`` (T, m), ``v`` (T, n), ``t`` (T,)); with the
+        multipliers, supported ends' strain comes from the reaction when the evaluator was
+        made with ``recovery = "reaction"``."""
+        el = self.cable.element
+        X = self.element_vectors(q)
         eps = self._strain(X)
-        eps = np.einsum("ps,sij->pij", self._weights, eps)
+        eps = np.einsum("ps,...sij->...pij", self._weights, eps)
         if self._supports and lam is not None:
-            V = None if v is None else el.element_vectors(v[: self.cable.n])
-            for i, end, acting in self._supports:
-                # the generalized force the supports apply to the cable: -phi_q^T lam
-                R = -sum(c.jac(q, t)[:, cols].T @ lam[rows] for c, rows, cols in acting)
-                p = self.points[i]
-                eps[i] = el.end_strain_from_reaction(X, [p.element], [end], R[None, :],
-                                                     [p.y], [p.z], V)[0]
+            V = None if v is None else self.element_vectors(v)
+            R = np.stack(self._support_forces(np.asarray(q), np.asarray(lam), t), axis=-2)
+            eps[..., self._support_index, :, :] = self._end_strain(X, R, V)
         if not el.torsion:
             # a beam-theory element gives the fibre strain only; the fibre is in uniaxial
             # stress, so it contracts by -nu eps and carries S_11 = E eps_11 alone
             eps = eps.copy()
-            eps[:, 1, 1] = eps[:, 2, 2] = -el.material.poisson * eps[:, 0, 0]
+            eps[..., 1, 1] = eps[..., 2, 2] = -el.material.poisson * eps[..., 0, 0]
         S = stress_from_strain(eps, el.material)
-        return eps, S, counted_quantities(eps, S)
+        return eps, S, counted_quantities(eps, S, uniaxial=not el.torsion)
+
+    def _support_forces(self, q, lam, t):
+        """The generalized force every supports' constraints apply to the held ``r_x``:
+        ``-phi_q^T lam`` on those coordinates, (..., 3) per support."""
+        batch = q.ndim == 2
+        Q = q if batch else q[None]
+        L = lam if batch else lam[None]
+        T = np.broadcast_to(np.asarray(t, float), (len(Q),))
+        out = []
+        for _, _, acting in self._supports:
+            R = np.zeros((len(Q), 3))
+            for c, rows, cols in acting:
+                if c.constant_B:
+                    R -= L[:, rows] @ c.jac(Q[0], T[0])[:, cols]
+                else:      # a moving frame's rows: the Jacobian at each time
+                    for k in range(len(Q)):
+                        R[k] -= L[k, rows] @ c.jac(Q[k], T[k])[:, cols]
+            out.append(R if batch else R[0])
+        return out

@@ -192,6 +192,17 @@ class Trajectory:
         """Total time of all repeats, s."""
         return self.cycle_time * self.repeat
 
+    def polynomial(self):
+        """The motion of one cycle as piecewise polynomials for compiled evaluation:
+        ``(breaks (K + 1,), coef (6, K, J))``, ``q(t) = sum_i coef[i, k] (t - breaks[k])^i``
+        on ``[breaks[k], breaks[k + 1]]`` (ascending powers; a cubic's top two are zero)."""
+        if self.interpolation == "quintic":
+            return self.t.copy(), np.ascontiguousarray(self._coef)
+        c = self._spline.c[::-1]                               # scipy: descending powers
+        coef = np.zeros((6,) + c.shape[1:])
+        coef[: c.shape[0]] = c
+        return np.asarray(self._spline.x, float).copy(), coef
+
     def __call__(self, t):
         """Joint positions, velocities and accelerations at ``t``, each shape (J,)."""
         tc = self.cycle_time

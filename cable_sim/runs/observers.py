@@ -7,12 +7,41 @@ attachment point.  A driving constraint's reaction about its axis is the torque 
 robot's motor must supply.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from cable_sim.mechanics.constraints.dot import Anchor
 from cable_sim.mechanics.constraints.reactions import reaction
 from cable_sim.mechanics.frames import cross
 from cable_sim.mechanics.strain import QUANTITIES, PointEvaluator
+
+
+@dataclass
+class StateBlock:
+    """States of consecutive steps: ``t`` (B,), ``q`` and ``v`` (B, n), ``lam`` (B, m)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    lam: np.ndarray
+
+    def rows(self):
+        """The block's states one by one (``cable_sim.solvers.generalized_alpha.State``-like)."""
+        from cable_sim.solvers.generalized_alpha import State
+        for k in range(len(self.t)):
+            yield State(float(self.t[k]), self.q[k], self.v[k], None, None, self.lam[k])
+
+
+def observe(observer, sim, block):
+    """Hand a block of states to an observer: its ``observe(sim, block)`` when it has one
+    (batched over the block), else its ``__call__`` state by state."""
+    batch = getattr(observer, "observe", None)
+    if batch is not None:
+        batch(sim, block)
+    else:
+        for state in block.rows():
+            observer(sim, state)
 
 
 class History:
@@ -24,6 +53,12 @@ class History:
     def __call__(self, sim, state):
         self.t.append(state.t)
         self.tip.append(sim.tip(state.q))
+
+    def observe(self, sim, block):
+        """A block of states at once."""
+        i = sim.tip_index
+        self.t.extend(block.t.tolist())
+        self.tip.extend(block.q[:, i: i + 3])
 
     def columns(self):
         """Column name -> 1-D array, in CSV order."""
@@ -61,11 +96,21 @@ class PointRecorder:
         _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t)
         self.t.append(state.t)
         for k, v in qty.items():
+            self.values[k].append(v[None, :])
+
+    def observe(self, sim, block):
+        """A block of states at once (the strain of every point and step in a few products)."""
+        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t)
+        self.t.extend(block.t.tolist())
+        for k, v in qty.items():
             self.values[k].append(v)
 
     def series(self, quantity):
         """History of one quantity, shape (n_steps, P)."""
-        return np.array(self.values[quantity]).reshape(len(self.t), len(self.points))
+        vals = self.values[quantity]
+        if not vals:
+            return np.zeros((0, len(self.points)))
+        return np.concatenate(vals).reshape(len(self.t), len(self.points))
 
     def columns(self, quantities=None):
         """history.csv columns ``<quantity>:<point>``."""
@@ -155,7 +200,7 @@ class StrainGuard:
 
     def __init__(self, cable, limit, check_every=10):
         from cable_sim.mechanics.strain import Point
-        h = cable.element.section.height
+        h = 2.0 * cable.element.section.extent_z
         self.points = [Point(f"elem{e + 1}_{side}@xi={xi:g}", e, xi, 0.0, z)
                        for e in range(cable.n_elements) for xi in (0.0, 0.5, 1.0)
                        for side, z in (("top", 0.5 * h), ("bottom", -0.5 * h))]
@@ -169,15 +214,33 @@ class StrainGuard:
         self._calls += 1
         if not force and (self._calls - 1) % self.check_every:
             return
-        eps, _, _ = self.evaluator.evaluate(state.q)
-        p = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)
-        j = int(np.argmax(p))
+        self._check(state.q[None], np.array([state.t]))
+
+    def observe(self, sim, block, force=False):
+        """Every ``check_every``-th state of a block (and its last with ``force``)."""
+        k = np.arange(self._calls, self._calls + len(block.t))
+        self._calls += len(block.t)
+        sel = k % self.check_every == 0
+        if force:
+            sel[-1] = True
+        if sel.any():
+            self._check(block.q[sel], block.t[sel])
+
+    def _check(self, Q, T):
+        eps, _, _ = self.evaluator.evaluate(Q)
+        p_all = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)       # (T, P)
+        first_bad = np.argwhere(~(p_all <= self.limit))
+        if len(first_bad):
+            k, j = first_bad[0]
+        else:
+            k, j = np.unravel_index(int(np.argmax(p_all)), p_all.shape)
+        p, t = p_all[k], float(T[k])
         if not p[j] <= self.peak["value"]:
-            self.peak.update(value=float(p[j]), point=self.points[j].name, t=float(state.t))
+            self.peak.update(value=float(p[j]), point=self.points[j].name, t=t)
         if not p[j] <= self.limit:
             from cable_sim.solvers.errors import SolverError
             raise SolverError(
-                f"t={state.t:.6g} s: strain {p[j]:.3g} at {self.points[j].name} is beyond "
+                f"t={t:.6g} s: strain {p[j]:.3g} at {self.points[j].name} is beyond "
                 f"solver.max_strain = {self.limit:g}: the St. Venant-Kirchhoff cable is a "
                 "small-strain model, so this run's results would be meaningless (a load or "
                 "motion the cable cannot take; raise solver.max_strain only knowingly)")

@@ -15,9 +15,10 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
-from cable_sim.runs.observers import StrainGuard
+from cable_sim.runs.observers import StateBlock, StrainGuard, observe
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.fused import advance, program_for
 from cable_sim.solvers.generalized_alpha import State
 from cable_sim.solvers.statics import solve_static
 
@@ -62,17 +63,31 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                              f"step of solver.dt = {dt:g} s")
         every = scene.solver.output_every
         prog = Progress(duration, "s simulated", label, enabled=progress)
-        for k in range(1, n_steps + 1):
-            state = sim.stepper.step(state, dt)
+        program = program_for(sim.stepper)
+        k = 0
+        rows = []
+        while k < n_steps:
+            if program is not None:
+                # many steps in one compiled call, handed to the observers as a block
+                nb = min(BLOCK, n_steps - k)
+                state, (T, Q, V, L) = advance(sim.stepper, program, state, dt, nb)
+                block = StateBlock(T, Q, V, L)
+            else:
+                nb = 1
+                state = sim.stepper.step(state, dt)
+                rows.append(state)
             max_phi = max(max_phi, sim.stepper.last_phi)
             if not np.all(np.isfinite(state.q)):
                 raise SolverError(f"non-finite coordinates at t={state.t:.6g} s")
-            for ob in every_step:
-                ob(sim, state)
-            if k % every == 0 or k == n_steps:
-                guard(sim, state, force=k == n_steps)
-                for ob in at_output:
-                    ob(sim, state)
+            k += nb
+            if program is None:
+                if len(rows) < BLOCK and k < n_steps:
+                    prog.update(state.t)
+                    continue
+                block, rows = _block(rows), []
+            steps_ = np.arange(k - len(block.t) + 1, k + 1)
+            keep = (steps_ % every == 0) | (steps_ == n_steps)
+            _flush(sim, block, keep, every_step, at_output, guard, last=k == n_steps)
             prog.update(state.t)
         prog.close()
         steps, t_end = n_steps, state.t
@@ -93,6 +108,27 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                    "linear": "sparse" if md.sparse else "dense"},
     }
     return summary, sim, state
+
+
+#: Steps handed to the observers at once.
+BLOCK = 256
+
+
+def _block(states):
+    return StateBlock(np.array([s.t for s in states]), np.array([s.q for s in states]),
+                      np.array([s.v for s in states]), np.array([s.lam for s in states]))
+
+
+def _flush(sim, block, keep, every_step, at_output, guard, last):
+    """Observers' share of a block of steps: every step, or the output steps (``keep``)."""
+    for ob in every_step:
+        observe(ob, sim, block)
+    if keep.any():
+        out = block if keep.all() else StateBlock(block.t[keep], block.q[keep], block.v[keep],
+                                                   block.lam[keep])
+        guard.observe(sim, out, force=last)
+        for ob in at_output:
+            observe(ob, sim, out)
 
 
 def strain_warnings(peak):

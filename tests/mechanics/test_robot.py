@@ -163,8 +163,11 @@ def test_bracket_on_spinning_body_equals_bracket_on_prescribed_rotating_frame(tm
     p = tmp_path / "spin.toml"
     p.write_text(text.replace("times = [0.0, 0.25, 0.5]", "times = [0.0, 0.25, 0.5]\n"
                               "velocities = [[0.0], [10.0], [10.0]]"))
-    a = _strain_history(load_scene(p, ["robot.mode=\"auto\"", "solver.rho_inf=0.8"]))
-    b = _strain_history(load_scene(p, ["robot.mode=\"dynamic\"", "solver.rho_inf=0.8"]))
+    # Newton converged far below the compared difference: the two models take different
+    # iterates (and arithmetic), equal only to the solver's tolerance
+    tight = ["solver.rho_inf=0.8", "solver.tol=1e-12", "solver.constraint_tol=1e-12"]
+    a = _strain_history(load_scene(p, ["robot.mode=\"auto\""] + tight))
+    b = _strain_history(load_scene(p, ["robot.mode=\"dynamic\""] + tight))
     assert np.abs(a[2]).max() > 1e-6   # the spin does strain the cable
     assert np.max(np.abs(a[2] - b[2])) < 1e-6 * np.abs(a[2]).max() + 1e-9
 

@@ -360,14 +360,15 @@ class ANCF3243:
         return self._local_gradients(dN, J0)
 
     def strain_operator(self, element, xi, y, z):
-        """``X -> eps`` (n, 3, 3) at fixed material points, gradients precomputed."""
+        """``X (..., ne, 8, 3) -> eps (..., n, 3, 3)`` at fixed material points (leading dims,
+        e.g. time, broadcast), gradients precomputed."""
         element = np.asarray(element, int)
         G = self.point_gradients(element, xi, y, z)
         eye = np.eye(3)
 
         def strain(X):
-            F = np.einsum("nia,nik->nak", X[element], G)
-            return 0.5 * (np.swapaxes(F, 1, 2) @ F - eye)
+            F = np.einsum("...nia,nik->...nak", X[..., element, :, :], G)
+            return 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)
         return strain
 
     def section_frames_at(self, X, element, xi):

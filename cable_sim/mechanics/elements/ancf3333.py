@@ -535,7 +535,8 @@ class ANCF3333:
         return self.strain_operator(element, xi, y, z, assumed=assumed)(X)
 
     def strain_operator(self, element, xi, y, z, assumed=True):
-        """Callable ``X (ne, 9, 3) -> eps (n, 3, 3)`` equal to ``strain_at``, with the
+        """Callable ``X (..., ne, 9, 3) -> eps (..., n, 3, 3)`` equal to ``strain_at`` (leading
+        dims, e.g. time, broadcast), with the
         gradients ``G`` at the points (and at their fibres' Gauss points) precomputed."""
         element = np.atleast_1d(np.asarray(element, np.int64))
         xi, y, z = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
@@ -546,8 +547,8 @@ class ANCF3333:
         mask = self._assumed_mask if assumed else None
         if mask is None:
             def strain(X):
-                F = np.einsum("nia,nik->nak", _shifted(X)[element], G)
-                return 0.5 * (np.swapaxes(F, 1, 2) @ F - eye)
+                F = np.einsum("...nia,nik->...nak", _shifted(X)[..., element, :, :], G)
+                return 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)
 
             return strain
         # Gradients at the point and at its fibre's two Gauss points, stacked (3, n, 9, 3).
@@ -560,10 +561,10 @@ class ANCF3333:
         wg = np.stack([(xg[1] - xi) / (xg[1] - xg[0]), (xi - xg[0]) / (xg[1] - xg[0])])
 
         def strain(X):
-            F = np.einsum("nia,pnik->pnak", _shifted(X)[element], Gall)
-            eps = 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)          # (3, n, 3, 3)
-            lin = np.einsum("pn,pnkl->nkl", wg, eps[1:])
-            return np.where(mask, lin, eps[0])
+            F = np.einsum("...nia,pnik->...pnak", _shifted(X)[..., element, :, :], Gall)
+            eps = 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)          # (..., 3, n, 3, 3)
+            lin = np.einsum("pn,...pnkl->...nkl", wg, eps[..., 1:, :, :, :])
+            return np.where(mask, lin, eps[..., 0, :, :, :])
 
         return strain
 
@@ -607,7 +608,7 @@ def _shifted(X):
     of an element far from the origin (|r|^2 / l^2 digits lost otherwise, 1e4 for a 5 cm
     element 5 m away), which otherwise sets the round-off floor of the residual.
     """
-    return X - X[:, :1, :] * _R_ROWS
+    return X - X[..., :1, :] * _R_ROWS
 
 
 def _local_gradients(dN, J0):

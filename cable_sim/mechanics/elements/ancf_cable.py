@@ -657,7 +657,8 @@ class ANCFCable:
 
     # --- outputs ----------------------------------------------------------------------------
     def strain_operator(self, element, xi, y, z):
-        """Callable X (ne, 4, 3) -> fibre strain tensors (n, 3, 3) at fixed material points.
+        """Callable X (..., ne, 4, 3) -> fibre strain tensors (..., n, 3, 3) at fixed material
+        points (leading dims, e.g. time, broadcast).
 
         ``[0, 0]`` holds ``eps0 - (kappa_1 - kappa0_1) y - (kappa_2 - kappa0_2) z`` (module
         docstring), the other components are zero (no shear or torsion in this element).
@@ -672,16 +673,16 @@ class ANCFCable:
         k0 = (pd["k0"][:, 0] * y + pd["k0"][:, 1] * z)
 
         def strain(X):
-            Xe = X[element]
-            a = np.einsum("ni,nia->na", D1, Xe)
-            b = np.einsum("ni,nia->na", D2, Xe)
+            Xe = X[..., element, :, :]                   # leading (time) dims broadcast
+            a = np.einsum("ni,...nia->...na", D1, Xe)
+            b = np.einsum("ni,...nia->...na", D2, Xe)
             g = np.linalg.norm(a, axis=-1)
-            t = a / g[:, None]
-            k = (b - _dot(t, b)[:, None] * t) / (g * g0)[:, None]
+            t = a / g[..., None]
+            k = (b - _dot(t, b)[..., None] * t) / (g * g0)[..., None]
             d = (y[:, None] * minimal_rotation(t0, t, n1, n1)
                  + z[:, None] * minimal_rotation(t0, t, n2, n1))
-            out = np.zeros((len(xi), 3, 3))
-            out[:, 0, 0] = g / g0 - 1.0 - (_dot(k, d) - k0)
+            out = np.zeros(g.shape + (3, 3))
+            out[..., 0, 0] = g / g0 - 1.0 - (_dot(k, d) - k0)
             return out
 
         return strain
@@ -707,45 +708,57 @@ class ANCFCable:
 
         Parameters
         ----------
-        X, V : ndarray, shape (ne, 4, 3)
+        X, V : ndarray, shape (..., ne, 4, 3)
+            Leading dims (e.g. time) broadcast through every output.
         element, end : ndarray of int, shape (n,)
             The element and which of its nodes (0 first, 1 second) is supported.
-        R : ndarray, shape (n, 3)
+        R : ndarray, shape (..., n, 3)
             Generalized force the support applies to the cable on that node's ``r_x``, N m.
         y, z : ndarray, shape (n,)
         """
+        return self.end_strain_operator(element, end, y, z)(X, R, V)
+
+    def end_strain_operator(self, element, end, y, z):
+        """``(X, R, V) -> eps`` of ``end_strain_from_reaction`` at fixed supported ends, the
+        reference data precomputed (the recorders call it for every block of steps)."""
         element = np.asarray(element, np.int64).reshape(-1)
         end = np.asarray(end, np.int64).reshape(-1)
-        R = np.asarray(R, float).reshape(-1, 3)
         y = np.broadcast_to(np.asarray(y, float), end.shape)
         z = np.broadcast_to(np.asarray(z, float), end.shape)
         pd = self._point_data(element, end.astype(float))
-        Xe = X[element]
-        a = np.einsum("ni,nia->na", pd["dN"], Xe)
-        b = np.einsum("ni,nia->na", pd["ddN"], Xe)
-        g = np.linalg.norm(a, axis=-1)
-        t = a / g[:, None]
-        e = [minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"]),
-             minimal_rotation(pd["t0"], t, pd["n2"], pd["n1"])]
-        Mc = g[:, None] * np.cross(t, R)
         s = np.where(end == 0, 1.0, -1.0)
-        bend = [-s * _dot(Mc, e[1]) / self.C[0], s * _dot(Mc, e[0]) / self.C[1]]
-        if V is not None and self.damping != 0.0:
-            Ve = V[element]
-            ad = np.einsum("ni,nia->na", pd["dN"], Ve)
-            bd = np.einsum("ni,nia->na", pd["ddN"], Ve)
-            ud = np.stack([ad, bd], -2)
-            framed = self.framed[element]
-            # the element's own rates: framed d(kappa_i)/dt, frame-free e_i . dk/dt
-            _, Jk, _ = _k_jacobian(a, b, pd["g0"])
-            kdot = np.einsum("npa,npab->nb", ud, Jk)
-            for i, n in enumerate((pd["n1"], pd["n2"])):
-                _, G, _ = curvature_components(a, b, pd["g0"], pd["t0"], n, False)
-                rate = np.where(framed, np.einsum("npa,npa->n", G, ud), _dot(kdot, e[i]))
-                bend[i] = bend[i] - self.damping * rate
-        out = np.zeros((len(end), 3, 3))
-        out[:, 0, 0] = g / pd["g0"] - 1.0 - bend[0] * y - bend[1] * z
-        return out
+        framed = self.framed[element]
+        damped = self.damping != 0.0
+
+        def strain(X, R, V=None):
+            R = np.asarray(R, float)
+            Xe = X[..., element, :, :]                   # leading (time) dims broadcast
+            a = np.einsum("ni,...nia->...na", pd["dN"], Xe)
+            b = np.einsum("ni,...nia->...na", pd["ddN"], Xe)
+            g = np.linalg.norm(a, axis=-1)
+            t = a / g[..., None]
+            e = [minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"]),
+                 minimal_rotation(pd["t0"], t, pd["n2"], pd["n1"])]
+            Mc = g[..., None] * np.cross(t, R)
+            bend = [-s * _dot(Mc, e[1]) / self.C[0], s * _dot(Mc, e[0]) / self.C[1]]
+            if V is not None and damped:
+                Ve = V[..., element, :, :]
+                ad = np.einsum("ni,...nia->...na", pd["dN"], Ve)
+                bd = np.einsum("ni,...nia->...na", pd["ddN"], Ve)
+                ud = np.stack([ad, bd], -2)
+                # the element's own rates: framed d(kappa_i)/dt, frame-free e_i . dk/dt
+                _, Jk, _ = _k_jacobian(a, b, pd["g0"])
+                kdot = np.einsum("...pa,...pab->...b", ud, Jk)
+                for i, n in enumerate((pd["n1"], pd["n2"])):
+                    rate = _dot(kdot, e[i])
+                    if np.any(framed):
+                        _, G, _ = curvature_components(a, b, pd["g0"], pd["t0"], n, False)
+                        rate = np.where(framed, np.einsum("...pa,...pa->...", G, ud), rate)
+                    bend[i] = bend[i] - self.damping * rate
+            out = np.zeros(g.shape + (3, 3))
+            out[..., 0, 0] = g / pd["g0"] - 1.0 - bend[0] * y - bend[1] * z
+            return out
+        return strain
 
     def section_frames_at(self, X, element, xi):
         """(n, 3, 3), columns: unit tangent, section width (e1) and height (e2) directions.
