@@ -1,6 +1,6 @@
 """Compiled kernels for the ANCF cable (the numpy path in ``ancf_cable.py`` is the reference).
 
-The same formulas as ``ancf_cable.axial_terms``, ``bending_iso`` and ``bending_framed``, fused
+The same formulas as ``_cable_terms.axial_terms``, ``bending_iso`` and ``bending_framed``, fused
 into one pass over elements and integration points.  Nothing is allocated inside the loops
 (scalar arithmetic on 3-vectors, work arrays allocated once per call), and the mesh
 constants travel in two arrays, because unboxing each array argument of a call from Python
@@ -22,23 +22,8 @@ cached njit function cannot take another njit function as an argument).
 import numpy as np
 
 from cable_sim.mechanics.jit import inline, njit
-
-#: Layout of one integration point's row in ``pack``.
-D1, D2, WA, WB, G0, T0, N1, N2, K0, FRAMED = 0, 4, 8, 9, 10, 11, 14, 17, 20, 22
-NPACK = 23
-
-
-def pack(D, wA, wB, g0, t0, n1, n2, k0, framed):
-    """The ``pack`` array from the element's per-point arrays (shapes as in ANCFCable)."""
-    ne, ng = wA.shape
-    out = np.empty((ne, ng, NPACK))
-    out[..., D1:D1 + 4] = D[:, :, 0]
-    out[..., D2:D2 + 4] = D[:, :, 1]
-    out[..., WA], out[..., WB], out[..., G0] = wA, wB, g0
-    out[..., T0:T0 + 3], out[..., N1:N1 + 3], out[..., N2:N2 + 3] = t0, n1, n2
-    out[..., K0:K0 + 2] = k0
-    out[..., FRAMED] = np.asarray(framed, float)[:, None]
-    return out
+from cable_sim.mechanics.elements._ancf_cable_numba_layout import (
+    D1, D2, FRAMED, G0, K0, N1, N2, NPACK, T0, WA, WB)
 
 
 @inline
@@ -482,15 +467,6 @@ def mesh_jacobians(q, v, tau, dofs, pk, EA, C1, C2):
 
 
 # --- flat-array entry points (the kernel bundle) ------------------------------------------
-
-def kernel_arrays(dofs, pk, EA, C1, C2):
-    """``(floats, ints)``: ``[EA, C1, C2, pack...]`` and ``[ne, ng, dofs...]``, contiguous."""
-    ne, ng = pk.shape[0], pk.shape[1]
-    floats = np.ascontiguousarray(np.concatenate([[EA, C1, C2], pk.ravel()]))
-    ints = np.concatenate([[ne, ng], np.asarray(dofs).ravel()]).astype(np.int64)
-    ints = np.ascontiguousarray(ints)
-    return floats, ints
-
 
 @njit
 def kernel_force(q, v, tau, floats, ints):
