@@ -206,3 +206,27 @@ class Model:
     def _add_hessians(self, A, q, t, lam, ck):
         for c, H in self._hessians(q, t, lam):
             A[np.ix_(c.cols, c.cols)] += ck * H
+
+    # --- constraint forces ---------------------------------------------------------------
+    @property
+    def force_slices(self):
+        """Constraint (by ``id``) -> ``(rows, slice)``: its multiplier rows and where its
+        generalized forces on its own coordinates (``c.cols``, in that order) sit in the flat
+        vector of ``constraint_forces``."""
+        if getattr(self, "_force_slices", None) is None:
+            out, r, k = {}, 0, 0
+            for c in self.constraints:
+                out[id(c)] = (slice(r, r + c.m), slice(k, k + len(c.cols)))
+                r, k = r + c.m, k + len(c.cols)
+            self._force_slices, self.n_forces = out, k
+        return self._force_slices
+
+    def constraint_forces(self, q, t, lam):
+        """Generalized forces ``-phi_q^T lam`` that each constraint applies on its own
+        coordinates, flat (``force_slices``); q (n,) and lam (m,) of one state."""
+        slices = self.force_slices
+        out = np.zeros(self.n_forces)
+        for c in self.constraints:
+            rows, sl = slices[id(c)]
+            out[sl] = -(np.asarray(c.jac(q, t)).T @ lam[rows])
+        return out

@@ -124,12 +124,13 @@ class Robot:
 
         Parameters
         ----------
-        q, qd, qdd : dict joint name -> float
+        q, qd, qdd : dict joint name -> float, or -> ndarray (T,) for T times at once
             Joint positions, velocities, accelerations (missing joints are 0).
 
         Returns
         -------
         dict link name -> FrameState
+            Vectors (3,) and rotations (3, 3), or (T, 3) and (T, 3, 3).
         """
         qd = qd or {}
         qdd = qdd or {}
@@ -141,20 +142,21 @@ class Robot:
                 out[name] = FrameState(self.base_origin.copy(), ln.R_origin.copy(), z, z, z, z)
                 continue
             P = out[ln.parent]
-            d = P.R @ ln.origin
+            d = _mv(P.R, ln.origin)
             Rj = P.R @ ln.R_origin
-            k = Rj @ ln.axis
+            k = _mv(Rj, ln.axis)
             w, alpha = P.w, P.alpha
-            x, xd, xdd = q.get(ln.joint, 0.0), qd.get(ln.joint, 0.0), qdd.get(ln.joint, 0.0)
+            x = q.get(ln.joint, 0.0)
+            xd, xdd = _col(qd.get(ln.joint, 0.0)), _col(qdd.get(ln.joint, 0.0))
             lin_v = cross(w, d)
             lin_a = cross(P.alpha, d) + cross(w, cross(w, d))
             if ln.joint_type in ("revolute", "continuous"):
-                R = Rj @ axis_angle(ln.axis, x)
+                R = Rj @ _rotation(ln.axis, x)
                 w = w + k * xd
                 alpha = alpha + k * xdd + cross(P.w, k * xd)
             elif ln.joint_type == "prismatic":
                 R = Rj
-                d = d + k * x
+                d = d + k * _col(x)
                 lin_v = cross(P.w, d) + k * xd
                 lin_a = (cross(P.alpha, d) + cross(P.w, cross(P.w, d))
                          + 2 * cross(P.w, k * xd) + k * xdd)
@@ -172,7 +174,8 @@ class Robot:
 
         Newton-Euler over the tree from leaves to root, with the link inertias and the
         external loads ``loads`` (link -> (force, point, torque), world frame), e.g. the
-        cable's bracket reactions on the links.
+        cable's bracket reactions on the links.  ``states`` and ``loads`` of T times at
+        once (``forward`` of arrays, loads (T, 3)) give forces (T, 3) and drives (T,).
         """
         g = np.asarray(gravity, float)
         loads = loads or {}
@@ -181,11 +184,11 @@ class Robot:
         for name in reversed(self.order):
             ln = self.links[name]
             st = states[name]
-            c = st.p + st.R @ ln.com
-            Iw = st.R @ ln.inertia @ st.R.T
+            c = st.p + _mv(st.R, ln.com)
+            Iw = st.R @ ln.inertia @ np.swapaxes(st.R, -1, -2)
             a_c = st.a + cross(st.alpha, c - st.p) + cross(st.w, cross(st.w, c - st.p))
             f = ln.mass * (a_c - g)
-            m = Iw @ st.alpha + cross(st.w, Iw @ st.w) + cross(c - st.p, f)
+            m = _mv(Iw, st.alpha) + cross(st.w, _mv(Iw, st.w)) + cross(c - st.p, f)
             if name in loads:
                 fe, pe, te = loads[name]
                 f = f - fe
@@ -200,10 +203,34 @@ class Robot:
             if ln.parent is None or ln.joint is None:
                 continue
             st = states[name]
-            k = states[ln.parent].R @ ln.R_origin @ ln.axis
-            drive = float(k @ (M[name] if ln.joint_type != "prismatic" else F[name]))
-            out[ln.joint] = (F[name], M[name], drive)
+            k = _mv(states[ln.parent].R @ ln.R_origin, ln.axis)
+            along = M[name] if ln.joint_type != "prismatic" else F[name]
+            drive = np.einsum("...i,...i->...", k, along)
+            out[ln.joint] = (F[name], M[name], float(drive) if np.ndim(drive) == 0 else drive)
         return out
+
+
+def _mv(A, x):
+    """Matrix-vector product of (3, 3) or stacked (T, 3, 3) matrices and vectors."""
+    if np.ndim(A) == 2 and np.ndim(x) == 1:
+        return A @ x
+    return np.einsum("...ij,...j->...i", A, x)
+
+
+def _col(x):
+    """A joint value as a factor of 3-vectors: a float, or (T,) -> (T, 1)."""
+    return x if np.ndim(x) == 0 else np.asarray(x, float)[:, None]
+
+
+def _rotation(axis, angle):
+    """Rotation about a unit axis: (3, 3) for a float angle, (T, 3, 3) for (T,) angles."""
+    if np.ndim(angle) == 0:
+        return axis_angle(axis, angle)
+    a = np.asarray(angle, float)
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])
+    s, c = np.sin(a)[:, None, None], np.cos(a)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
 class LinkFrame:

@@ -86,6 +86,15 @@ class RobotParts:
             raise RobotError(f"unknown link {link!r} (links: {', '.join(self.robot.order)})")
         return self.anchors[link]
 
+    def kin_many(self, t):
+        """``forward`` of the robot at the times ``t`` (T,) in one batch (link -> FrameState
+        of (T, 3) vectors)."""
+        P, V, A = self.trajectory.sample(t)
+        names = self.trajectory.names
+        return self.robot.forward({n: P[:, j] for j, n in enumerate(names)},
+                                  {n: V[:, j] for j, n in enumerate(names)},
+                                  {n: A[:, j] for j, n in enumerate(names)})
+
     def link_poses(self, q, t):
         """World pose of every link frame, shape (L, 4, 4), in ``robot.order``.
 

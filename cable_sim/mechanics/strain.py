@@ -143,12 +143,14 @@ class PointEvaluator:
                 [self.points[i].y for i in idx], [self.points[i].z for i in idx])
 
     def _find_supports(self, model):
-        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, rows
-        and columns of every constraint acting on that r_x).  Their strain comes from the
-        support's reaction (``element.end_strain_from_reaction``)."""
+        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, indices
+        (k, 3) of that r_x in ``Model.constraint_forces`` for each of the k constraints
+        acting on it).  Their strain comes from the support's reaction
+        (``element.end_strain_from_reaction``)."""
         cab, el = self.cable, self.cable.element
         if not hasattr(el, "end_strain_from_reaction") or not cab.has_vector("r_x"):
             return []
+        self._model = model
         out = []
         for i, p in enumerate(self.points):
             chain = int(cab.element_chain[p.element])
@@ -158,14 +160,14 @@ class PointEvaluator:
             if not at_end:
                 continue
             rx = cab.vector_offset(cab.coords_per_node * node, "r_x") + np.arange(3)
-            acting, r = [], 0
+            acting = []
             for c in model.constraints:
                 pos = {int(col): j for j, col in enumerate(c.cols)}
                 if all(int(k) in pos for k in rx):
-                    acting.append((c, slice(r, r + c.m), [pos[int(k)] for k in rx]))
-                r += c.m
+                    start = model.force_slices[id(c)][1].start
+                    acting.append([start + pos[int(k)] for k in rx])
             if acting:
-                out.append((i, 0 if p.xi == 0.0 else 1, acting))
+                out.append((i, 0 if p.xi == 0.0 else 1, np.array(acting, np.int64)))
         return out
 
     def _samples(self, recovery):
@@ -207,18 +209,22 @@ class PointEvaluator:
         q = np.asarray(q)[..., : self.cable.n]
         return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
 
-    def evaluate(self, q, lam=None, v=None, t=0.0):
+    def evaluate(self, q, lam=None, v=None, t=0.0, fc=None):
         """Strain tensors (..., P, 3, 3), stresses and quantities at coordinates q (n,) or a
         block of them (T, n) (with ``lam`` (T, m), ``v`` (T, n), ``t`` (T,)); with the
         multipliers, supported ends' strain comes from the reaction when the evaluator was
-        made with ``recovery = "reaction"``."""
+        made with ``recovery = "reaction"``.  ``fc`` (..., model.n_forces), the constraints'
+        forces where the stepper gave them, saves computing them from ``lam``."""
         el = self.cable.element
         X = self.element_vectors(q)
         eps = self._strain(X)
         eps = np.einsum("ps,...sij->...pij", self._weights, eps)
-        if self._supports and lam is not None:
+        if self._supports and (lam is not None or fc is not None):
             V = None if v is None else self.element_vectors(v)
-            R = np.stack(self._support_forces(np.asarray(q), np.asarray(lam), t), axis=-2)
+            if fc is None:
+                fc = self._constraint_forces(np.asarray(q), np.asarray(lam), t)
+            R = np.stack([np.asarray(fc)[..., idx].sum(axis=-2) for _, _, idx in self._supports],
+                         axis=-2)
             eps[..., self._support_index, :, :] = self._end_strain(X, R, V)
         if not el.torsion:
             # a beam-theory element gives the fibre strain only; the fibre is in uniaxial
@@ -228,21 +234,10 @@ class PointEvaluator:
         S = stress_from_strain(eps, el.material)
         return eps, S, counted_quantities(eps, S, uniaxial=not el.torsion)
 
-    def _support_forces(self, q, lam, t):
-        """The generalized force every supports' constraints apply to the held ``r_x``:
-        ``-phi_q^T lam`` on those coordinates, (..., 3) per support."""
-        batch = q.ndim == 2
-        Q = q if batch else q[None]
-        L = lam if batch else lam[None]
-        T = np.broadcast_to(np.asarray(t, float), (len(Q),))
-        out = []
-        for _, _, acting in self._supports:
-            R = np.zeros((len(Q), 3))
-            for c, rows, cols in acting:
-                if c.constant_B:
-                    R -= L[:, rows] @ c.jac(Q[0], T[0])[:, cols]
-                else:      # a moving frame's rows: the Jacobian at each time
-                    for k in range(len(Q)):
-                        R[k] -= L[k, rows] @ c.jac(Q[k], T[k])[:, cols]
-            out.append(R if batch else R[0])
-        return out
+    def _constraint_forces(self, q, lam, t):
+        """``Model.constraint_forces`` of one state (n,) or a block of them (T, n)."""
+        md = self._model
+        if q.ndim == 1:
+            return md.constraint_forces(q, t, lam)
+        T = np.broadcast_to(np.asarray(t, float), (len(q),))
+        return np.array([md.constraint_forces(q[k], T[k], lam[k]) for k in range(len(q))])

@@ -220,3 +220,24 @@ class Trajectory:
         v = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
         a = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
         return p, v, a
+
+    def sample(self, t):
+        """``__call__`` at many times: positions, velocities, accelerations, each (T, J)."""
+        t = np.asarray(t, float).reshape(-1)
+        J = len(self.names)
+        P, V, A = np.empty((len(t), J)), np.zeros((len(t), J)), np.zeros((len(t), J))
+        after = t >= self.duration
+        P[after] = self.positions[-1]
+        tt = np.maximum(t[~after], 0.0)
+        if self.repeat > 1:
+            tt = np.fmod(tt, self.cycle_time)
+        if self.interpolation == "cubic":
+            P[~after], V[~after], A[~after] = self._spline(tt), self._spline(tt, 1), self._spline(tt, 2)
+            return P, V, A
+        k = np.minimum(np.searchsorted(self.t, tt, side="right") - 1, len(self.t) - 2)
+        s = (tt - self.t[k])[:, None]
+        c = self._coef[:, k]                                    # (6, T', J)
+        P[~after] = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        V[~after] = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
+        A[~after] = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
+        return P, V, A

@@ -12,19 +12,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from cable_sim.mechanics.constraints.dot import Anchor
-from cable_sim.mechanics.constraints.reactions import reaction
+from cable_sim.mechanics.constraints.reactions import reaction_from_forces
 from cable_sim.mechanics.frames import cross
 from cable_sim.mechanics.strain import QUANTITIES, PointEvaluator
 
 
 @dataclass
 class StateBlock:
-    """States of consecutive steps: ``t`` (B,), ``q`` and ``v`` (B, n), ``lam`` (B, m)."""
+    """States of consecutive steps: ``t`` (B,), ``q`` and ``v`` (B, n), ``lam`` (B, m), and
+    the constraints' generalized forces ``fc`` (B, model.n_forces) where known
+    (``Model.constraint_forces``)."""
 
     t: np.ndarray
     q: np.ndarray
     v: np.ndarray
     lam: np.ndarray
+    fc: np.ndarray = None
+
+    def select(self, keep):
+        """The states where the boolean mask ``keep`` (B,) is set."""
+        return StateBlock(self.t[keep], self.q[keep], self.v[keep], self.lam[keep],
+                          None if self.fc is None else self.fc[keep])
 
     def rows(self):
         """The block's states one by one (``cable_sim.solvers.generalized_alpha.State``-like)."""
@@ -100,7 +108,7 @@ class PointRecorder:
 
     def observe(self, sim, block):
         """A block of states at once (the strain of every point and step in a few products)."""
-        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t)
+        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t, block.fc)
         self.t.extend(block.t.tolist())
         for k, v in qty.items():
             self.values[k].append(v)
@@ -137,39 +145,63 @@ class ReactionRecorder:
         self.peaks = {}
 
     def _peak(self, name, F, tau, drive=None):
+        """Raise a joint's peaks by the largest of one state's (F (3,)) or a block's
+        (F (T, 3)) loads."""
         p = self.peaks.setdefault(name, {"peak_force_N": 0.0, "peak_torque_Nm": 0.0})
-        p["peak_force_N"] = max(p["peak_force_N"], float(np.linalg.norm(F)))
-        p["peak_torque_Nm"] = max(p["peak_torque_Nm"], float(np.linalg.norm(tau)))
+        p["peak_force_N"] = max(p["peak_force_N"], float(np.max(np.linalg.norm(F, axis=-1))))
+        p["peak_torque_Nm"] = max(p["peak_torque_Nm"],
+                                  float(np.max(np.linalg.norm(tau, axis=-1))))
         if drive is not None:
-            p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0), abs(float(drive)))
+            p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0),
+                                         float(np.max(np.abs(drive))))
 
     def __call__(self, sim, state):
-        md = sim.model
         q, t, lam = state.q, state.t, state.lam
+        self._record(sim, q, t, sim.model.constraint_forces(q, t, lam), lam)
+
+    def observe(self, sim, block):
+        """A block of states at once (the compiled loop's constraint forces, the robot's
+        kinematics and inverse dynamics at all its times in a few batched products)."""
+        pr = self.parts
+        batched = block.fc is not None and (pr is None or hasattr(pr.trajectory, "sample"))
+        if not batched:
+            for state in block.rows():
+                self(sim, state)
+            return
+        self._record(sim, block.q, block.t, block.fc, block.lam)
+
+    def _record(self, sim, q, t, fc, lam):
+        """Peaks of one state (q (n,), t float) or a block (q (T, n), t (T,)); ``fc`` the
+        constraints' forces (``Model.constraint_forces``), ``lam`` their multipliers."""
+        md = sim.model
         link_loads = {}
         for c in md.constraints:
             role = c.role
-            lr = lam[self.rows[id(c)]]
+            rows, sl = md.force_slices[id(c)]
             if role.kind in ("clamp", "bracket"):
                 node = role.node
-                F, tau = reaction(c, q, t, lr, Anchor.of_node(sim.cable, node),
-                                  q[node: node + 3])
+                here = q[..., node: node + 3]
+                F, tau = reaction_from_forces(c, q, fc[..., sl], Anchor.of_node(sim.cable, node),
+                                              here)
                 self._peak(c.name, F, tau)
                 if role.link and role.link != "ground":
                     # the link feels the opposite of the node's load, at the node; loads of
                     # several attachments are summed about the first one's point
-                    here = q[node: node + 3]
-                    fe, pe, te = link_loads.get(role.link, (np.zeros(3), here.copy(),
-                                                            np.zeros(3)))
+                    fe, pe, te = link_loads.get(role.link, (np.zeros_like(F), here.copy(),
+                                                            np.zeros_like(F)))
                     link_loads[role.link] = (fe - F, pe, te - tau + cross(here - pe, -F))
             elif role.kind == "joint":
                 child = role.child
-                F, tau = reaction(c, q, t, lr, child, child.position(q, t))
-                self._peak(c.name, F, tau, -lr[-1] if role.drive else None)
+                T = np.broadcast_to(t, q.shape[:-1])
+                point = (child.position(q, t) if q.ndim == 1 else
+                         np.array([child.position(q[k], T[k]) for k in range(len(q))]))
+                F, tau = reaction_from_forces(c, q, fc[..., sl], child, point)
+                self._peak(c.name, F, tau, -lam[..., rows][..., -1] if role.drive else None)
         pr = self.parts
         if pr is not None:
             if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
-                out = pr.robot.joint_torques(pr.kin(t), pr.gravity, link_loads)
+                states = pr.kin(t) if np.ndim(t) == 0 else pr.kin_many(t)
+                out = pr.robot.joint_torques(states, pr.gravity, link_loads)
                 for jn, (F, M, drive) in out.items():
                     link = pr.robot.joints.get(jn)
                     if link is not None and pr.prescribed.get(link, False):

@@ -70,8 +70,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
             if program is not None:
                 # many steps in one compiled call, handed to the observers as a block
                 nb = min(BLOCK, n_steps - k)
-                state, (T, Q, V, L) = advance(sim.stepper, program, state, dt, nb)
-                block = StateBlock(T, Q, V, L)
+                state, (T, Q, V, L, FC) = advance(sim.stepper, program, state, dt, nb)
+                block = StateBlock(T, Q, V, L, FC)
             else:
                 nb = 1
                 state = sim.stepper.step(state, dt)
@@ -84,7 +84,7 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                 if len(rows) < BLOCK and k < n_steps:
                     prog.update(state.t)
                     continue
-                block, rows = _block(rows), []
+                block, rows = _block(md, rows), []
             steps_ = np.arange(k - len(block.t) + 1, k + 1)
             keep = (steps_ % every == 0) | (steps_ == n_steps)
             _flush(sim, block, keep, every_step, at_output, guard, last=k == n_steps)
@@ -114,9 +114,10 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
 BLOCK = 256
 
 
-def _block(states):
+def _block(model, states):
     return StateBlock(np.array([s.t for s in states]), np.array([s.q for s in states]),
-                      np.array([s.v for s in states]), np.array([s.lam for s in states]))
+                      np.array([s.v for s in states]), np.array([s.lam for s in states]),
+                      np.array([model.constraint_forces(s.q, s.t, s.lam) for s in states]))
 
 
 def _flush(sim, block, keep, every_step, at_output, guard, last):
@@ -124,8 +125,7 @@ def _flush(sim, block, keep, every_step, at_output, guard, last):
     for ob in every_step:
         observe(ob, sim, block)
     if keep.any():
-        out = block if keep.all() else StateBlock(block.t[keep], block.q[keep], block.v[keep],
-                                                   block.lam[keep])
+        out = block if keep.all() else block.select(keep)
         guard.observe(sim, out, force=last)
         for ob in at_output:
             observe(ob, sim, out)

@@ -211,11 +211,13 @@ def constraint_rows(P, R, B0, g0, trow, tcol, tframe, tkind, tcomp, tx, drow, df
 
 @njit
 def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out_v, out_lam,
-              resume, it0, prev0, refreshed0, lu, piv, have_lu, M, loads, kind, floats, ints,
+              out_fc, fc_rows, fc_cols, resume, it0, prev0, refreshed0, lu, piv, have_lu, M, loads, kind, floats, ints,
               tau, coeffs, tols, max_iter, refresh_theta, band, frames, robot, traj, rows, B,
               g, stats):
     """Advance up to ``n`` steps of size ``h`` from the state (t, q, v, a, abar, lam), in
-    place, writing each accepted step into ``out_*`` (rows 0 ..).
+    place, writing each accepted step into ``out_*`` (rows 0 ..).  ``out_fc`` gets each
+    constraint's generalized forces ``-B^T lam`` on its own coordinates: entry ``e`` is the
+    column ``fc_cols[e]`` summed over the rows ``fc_rows[e, 0] .. fc_rows[e, 1]``.
 
     (q1, v1, a1, b1, l1) is the iterate of the step being solved.  ``resume`` continues the
     step whose iterate they hold, after a new factorization (``it0``, ``prev0``,
@@ -267,6 +269,11 @@ def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out
         for i in range(nl):
             lam[i] = l1[i]
             out_lam[done, i] = l1[i]
+        for e in range(fc_cols.shape[0]):
+            s = 0.0
+            for i in range(fc_rows[e, 0], fc_rows[e, 1]):
+                s += l1[i] * B[i, fc_cols[e]]
+            out_fc[done, e] = -s
         out_t[done] = t1
         if phimax > stats[1]:
             stats[1] = phimax

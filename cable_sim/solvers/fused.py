@@ -76,6 +76,13 @@ class Program:
                      np.array([d[1] for d in dots], np.int64),
                      np.array([d[2] for d in dots], np.int64).reshape(-1, 3),
                      np.array([d[3] for d in dots], float).reshape(-1, 3))
+        fr, fc = [], []
+        for c in model.constraints:
+            rows, _ = model.force_slices[id(c)]
+            fr += [(rows.start, rows.stop)] * len(c.cols)
+            fc += list(c.cols)
+        self.fc_rows = np.array(fr, np.int64).reshape(-1, 2)
+        self.fc_cols = np.array(fc, np.int64)
         self.frames = self._frame_arrays()
         self.robot = self._robot_arrays() if self._robot is not None else _EMPTY_ROBOT
         self.traj = self._traj_arrays() if self._traj is not None else _EMPTY_TRAJ
@@ -173,7 +180,8 @@ def advance(stepper, program, state, dt, n):
     tols = (st.tol, st.constraint_tol)
     kern = st._kernel
     nq, m = md.n, md.m
-    out = (np.empty(n), np.empty((n, nq)), np.empty((n, nq)), np.empty((n, m)))
+    out = (np.empty(n), np.empty((n, nq)), np.empty((n, nq)), np.empty((n, m)),
+           np.empty((n, len(program.fc_cols))))
     q, v, a, abar, lam = (state.q.copy(), state.v.copy(), state.a.copy(), state.abar.copy(),
                           state.lam.copy())
     it_arrays = [np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq), np.empty(m)]
@@ -186,7 +194,8 @@ def advance(stepper, program, state, dt, n):
         lu, piv = (fact.lu, fact.piv) if have else (np.zeros((1, 1)), np.zeros(1, np.int64))
         views = tuple(x[done:] for x in out)
         code, k, t, it, prev = _k.run_steps(
-            n - done, h, t, q, v, a, abar, lam, *it_arrays, *views, resume, it0, prev0,
+            n - done, h, t, q, v, a, abar, lam, *it_arrays, *views, program.fc_rows,
+            program.fc_cols, resume, it0, prev0,
             refreshed, lu, piv, have, md.M, md.loads, kern.kind, kern.floats, kern.ints,
             md.cable.element.damping, coeffs, tols, st.max_iter, REFRESH_THETA, md.cable.band,
             program.frames, program.robot, program.traj, program.rows, B, g, stats)
@@ -206,7 +215,7 @@ def advance(stepper, program, state, dt, n):
         t = new.t
         q, v, a, abar, lam = (new.q.copy(), new.v.copy(), new.a.copy(), new.abar.copy(),
                               new.lam.copy())
-        for arr, val in zip(out, (t, q, v, lam)):
+        for arr, val in zip(out, (t, q, v, lam, md.constraint_forces(q, t, lam))):
             arr[done] = val
         done += 1
         stats[1] = max(stats[1], st.last_phi)

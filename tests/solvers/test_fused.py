@@ -43,13 +43,16 @@ def test_compiled_loop_equals_the_python_stepper(name):
     prog = program_for(sim.stepper)
     assert prog is not None
     n = 300
-    s_c, (t, q, v, lam) = advance(sim.stepper, prog, s0, sc.solver.dt, n)
+    s_c, (t, q, v, lam, fc) = advance(sim.stepper, prog, s0, sc.solver.dt, n)
     _, ref, r0 = _start(name)
     s = r0
     for k in range(n):
         s = ref.stepper.step(s, sc.solver.dt)
         assert t[k] == pytest.approx(s.t, abs=1e-15)
         assert np.max(np.abs(q[k] - s.q)) < 1e-10
+        if k % 50 == 0:   # the constraints' forces from the constraints' own Jacobians
+            np.testing.assert_allclose(fc[k], sim.model.constraint_forces(q[k], t[k], lam[k]),
+                                       rtol=1e-12, atol=1e-9 * np.max(np.abs(fc[k])))
     assert np.max(np.abs(s_c.q - s.q)) < 1e-10
     assert np.max(np.abs(sim.model.phi(s_c.q, s_c.t))) < 1e-9
 

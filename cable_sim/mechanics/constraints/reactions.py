@@ -14,22 +14,31 @@ def _direction_offsets(anchor):
 def reaction(con, q, t, lam_rows, anchor, point):
     """Force and torque (about ``point``) that a constraint applies to one anchor, world frame.
 
-    From the generalized constraint forces ``-phi_q^T lam`` on the anchor's coordinates:
-    the force is the part on its position coordinates, the torque ``sum_k a_k x F_k`` over
-    its direction vectors (body axes, or a node's gradients) plus the force's moment.
+    From the generalized constraint forces ``-phi_q^T lam`` on the anchor's coordinates
+    (``reaction_from_forces``).
     """
-    J = con.jac(q, t)
-    Fgen = -(J.T @ lam_rows)
+    return reaction_from_forces(con, q, -(con.jac(q, t).T @ lam_rows), anchor, point)
+
+
+def reaction_from_forces(con, q, Fgen, anchor, point):
+    """Force and torque (about ``point``) on one anchor from the constraint's generalized
+    forces ``Fgen`` on its own coordinates (``con.cols`` order), world frame.
+
+    The force is the part on the anchor's position coordinates, the torque ``sum_k a_k x F_k``
+    over its direction vectors (body axes, or a node's gradients) plus the force's moment.
+    Leading dims of ``q`` (..., n), ``Fgen`` (..., k) and ``point`` (..., 3) (e.g. time)
+    broadcast.
+    """
     pos = {int(c): i for i, c in enumerate(con.cols)}
     base = anchor.offset
 
     def part(off):
-        return Fgen[[pos[off + a] for a in range(3)]]
-    F = part(base) if base in pos else np.zeros(3)
-    tau = np.zeros(3)
+        return Fgen[..., [pos[off + a] for a in range(3)]]
+    F = part(base) if base in pos else np.zeros(np.shape(Fgen)[:-1] + (3,))
+    tau = np.zeros_like(F)
     for off in _direction_offsets(anchor):
         if off in pos:   # a constraint may act on some direction vectors only
-            tau += cross(q[off: off + 3], part(off))
+            tau = tau + cross(q[..., off: off + 3], part(off))
     if base in pos:
-        tau += cross(q[base: base + 3] - point, F)
+        tau = tau + cross(q[..., base: base + 3] - point, F)
     return F, tau
