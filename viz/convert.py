@@ -31,11 +31,10 @@ from pathlib import Path
 import rerun as rr
 
 from viz.blueprint import make_blueprint
-from viz.cli import main_view
 from viz.from_bag import log_bag, read_bag
 from viz.from_run import log_run, read_run_folder
 
-__all__ = ["Conversion", "convert_bag", "convert_outdir", "main_view", "write_rrd_from_run"]
+__all__ = ["Conversion", "convert", "convert_bag", "convert_outdir", "write_rrd_from_run"]
 
 DEFAULT_APPLICATION_ID = "cable_sim"
 
