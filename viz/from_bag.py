@@ -99,13 +99,13 @@ from mcap_ros2.decoder import DecoderFactory
 
 from viz.blueprint import PlotSpec
 from viz.colormap import ColorScale
-from viz.from_run import (CRITICAL_COLOR, CRITICAL_LABEL_COLOR, POI_COLOR, POI_RADIUS, RING_RADIUS, _log_static_scene,
-                          scene_bounds)
 from viz.geometry import ring_points, tube_capsules, unit
 from viz.legend import log_legend
 from viz.plots import Series, log_group
 from viz.robot import RobotNotes, log_shape, skeleton_radius
 from viz.timeline import LOG_TIMELINE, TIMELINE, entity_path, send_rows
+from viz.world import (CRITICAL_COLOR, CRITICAL_LABEL_COLOR, POI_COLOR, POI_RADIUS, RING_RADIUS, log_static_scene,
+                       scene_bounds, scene_extent)
 
 __all__ = ["BagContent", "bag_files", "bag_name", "log_bag", "match_topic", "read_bag"]
 
@@ -611,8 +611,8 @@ def log_bag(
     geometry = [m.cable[0] for m in clock.kept if m.cable] + [
         s.pose[:3, 3][None] for m in clock.kept for s in m.robot]
     bounds = scene_bounds(*geometry)
-    extent = float(max(np.linalg.norm(bounds[1] - bounds[0]), 1e-3)) if bounds is not None else 0.3
-    _log_static_scene(rec, extent)
+    extent = scene_extent(bounds)
+    log_static_scene(rec, extent)
     arrays = _tick_arrays(content, clock)
     critical = _critical_point(content, arrays)
     text = _critical_text(content, critical) if critical else ""

@@ -58,8 +58,10 @@ from viz.legend import log_legend
 from viz.plots import Series, log_group
 from viz.robot import ROBOT_ALPHA, ROBOT_COLOR, RobotNotes, log_shape, skeleton_radius
 from viz.timeline import entity_path, send_rows
+from viz.world import (CRITICAL_COLOR, CRITICAL_LABEL_COLOR, LABEL_COLOR, POI_COLOR, POI_RADIUS, RING_RADIUS,
+                       log_static_scene, scene_bounds, scene_extent)
 
-__all__ = ["FIELDS", "RunFolder", "is_run_folder", "log_run", "read_run_folder", "scene_bounds"]
+__all__ = ["FIELDS", "RunFolder", "is_run_folder", "log_run", "read_run_folder"]
 
 SUMMARY_FILE = "summary.json"
 HISTORY_FILE = "history.csv"
@@ -76,17 +78,8 @@ QUANTITY_LABELS = {
     "axial_stress": ("cable stress, axial", "Pa"),
     "axial_strain": ("axial strain", "1"),
 }
-#: Points of interest: dark grey dots, visible on every colour of both maps and of no hue.
-POI_COLOR = (50, 50, 56)
-#: The critical point's ring (pure magenta: no other 3-D shape has it); its pointer and label a
-#: lighter magenta, readable on the label box.
-CRITICAL_COLOR = (255, 0, 255)
-CRITICAL_LABEL_COLOR = (255, 150, 255)
-LABEL_COLOR = (255, 255, 255)
 NODE_COLOR = (110, 110, 120)
 NODE_RADIUS = rr.Radius.ui_points(3.0)
-POI_RADIUS = rr.Radius.ui_points(3.5)
-RING_RADIUS = rr.Radius.ui_points(2.5)
 #: Smallest distance between two labels' anchors, as a share of the scene's size.
 LABEL_GAP = 0.06
 
@@ -366,9 +359,9 @@ def log_run(
     frames = run.frames or {}
     critical = run.critical_point
     bounds = scene_bounds(*(frames[k] for k in ("cable", "links") if k in frames))
-    extent = _extent(bounds)
+    extent = scene_extent(bounds)
     notes: list[str] = []
-    _log_static_scene(rec, extent)
+    log_static_scene(rec, extent)
     scale = None
     times: list[np.ndarray] = []
     if frames:
@@ -419,24 +412,6 @@ def log_run(
     }
 
 
-def scene_bounds(*arrays: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Corners ``(lo, hi)`` of the finite points in ``arrays`` (each ``(..., 3)``), or None."""
-    points = [np.asarray(a, dtype=float).reshape(-1, 3) for a in arrays]
-    points = [p[np.all(np.isfinite(p), axis=1)] for p in points if p.size]
-    points = [p for p in points if p.size]
-    if not points:
-        return None
-    p = np.concatenate(points)
-    return p.min(axis=0), p.max(axis=0)
-
-
-def _extent(bounds: tuple[np.ndarray, np.ndarray] | None) -> float:
-    """Size of the scene (bounding-box diagonal over the run), to scale markers."""
-    if bounds is None:
-        return 0.3
-    return float(max(np.linalg.norm(bounds[1] - bounds[0]), 1e-3))
-
-
 def _geometry(frames: Mapping[str, np.ndarray], extent: float, notes: list[str]) -> _Geometry:
     k = frames["cable"].shape[1]
     keep = ~frames["segment_gap"].astype(bool) if "segment_gap" in frames else np.ones(k - 1, bool)
@@ -480,23 +455,6 @@ def _field_words(run: RunFolder, field_name: str) -> tuple[str, str]:
         return "axial strain at the surface", "1"
     q = run.quantity or "counted quantity"
     return QUANTITY_LABELS.get(q, (q, "Pa"))
-
-
-def _log_static_scene(rec: rr.RecordingStream, extent: float) -> None:
-    """World axes convention (z up, as the scenes and ROS use) and the world axes at the origin."""
-    rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True, strict=True)
-    length = 0.15 * extent
-    rec.log(
-        "/world/base",
-        rr.Arrows3D(
-            vectors=np.eye(3) * length,
-            colors=[(230, 80, 80), (80, 200, 80), (80, 120, 230)],  # no saturated red: red is the scale's top
-            labels=["x", "y", "z"],
-            show_labels=False,
-        ),
-        static=True,
-        strict=True,
-    )
 
 
 def _fmt(value: Any) -> str:
