@@ -6,7 +6,7 @@ written beside its final name and renamed when complete, so a failed
 conversion never leaves a truncated ``.rrd`` behind.
 
 Entity tree (on the ``sim_time`` timeline, a duration in seconds; a bag's also on
-``log_time``); :mod:`viz.from_run` and :mod:`viz.from_bag` say what each holds:
+``log_time``); :mod:`viz.run_log` and :mod:`viz.from_bag` say what each holds:
 
 - ``/world`` (z up), ``/world/base`` the world axes, ``/world/robot/<link>/...`` the
   robot, ``/world/cable`` the tube coloured by a field, ``/world/cable/nodes``,
@@ -32,7 +32,8 @@ import rerun as rr
 
 from viz.blueprint import make_blueprint
 from viz.from_bag import log_bag, read_bag
-from viz.from_run import log_run, read_run_folder
+from viz.from_run import read_run_folder
+from viz.run_log import log_run
 
 __all__ = ["Conversion", "convert", "convert_bag", "convert_outdir", "write_rrd_from_run"]
 

@@ -174,11 +174,11 @@ def test_critical_point_ring_pointer_and_labels(run_rrd, urdf_run, tmp_path, mon
     assert rec.static("/world/labels", "Points3D:labels") == ["elem2_top", "elem1_bottom"]
     # a label closer than the gap to one already placed is left out: elem2_bottom's anchor is
     # 8 radii (0.09 m) from elem2_top's, and 0.15 m from the critical point's label
-    import viz.from_run
+    import viz.run_cable
 
     extent = np.linalg.norm(np.ptp(np.concatenate([frames["cable"].reshape(-1, 3),
                                                    frames["links"].reshape(-1, 3)]), axis=0))
-    monkeypatch.setattr(viz.from_run, "LABEL_GAP", 0.12 / extent)
+    monkeypatch.setattr(viz.run_cable, "LABEL_GAP", 0.12 / extent)
     result = convert_outdir(urdf_run[2], tmp_path / "gap.rrd", labels=["elem2_top", "elem2_bottom"])
     assert Recording(tmp_path / "gap.rrd").static("/world/labels", "Points3D:labels") == ["elem2_top"]
     assert any("label elem2_bottom: not drawn, it would overlap another label" in n for n in result.notes)
