@@ -30,8 +30,9 @@ from pathlib import Path
 
 import rerun as rr
 
+from viz.bag_log import log_bag
 from viz.blueprint import make_blueprint
-from viz.from_bag import log_bag, read_bag
+from viz.from_bag import read_bag
 from viz.from_run import read_run_folder
 from viz.run_log import log_run
 
