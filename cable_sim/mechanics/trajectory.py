@@ -232,7 +232,8 @@ class Trajectory:
         if self.repeat > 1:
             tt = np.fmod(tt, self.cycle_time)
         if self.interpolation == "cubic":
-            P[~after], V[~after], A[~after] = self._spline(tt), self._spline(tt, 1), self._spline(tt, 2)
+            P[~after], V[~after] = self._spline(tt), self._spline(tt, 1)
+            A[~after] = self._spline(tt, 2)
             return P, V, A
         k = np.minimum(np.searchsorted(self.t, tt, side="right") - 1, len(self.t) - 2)
         s = (tt - self.t[k])[:, None]
