@@ -10,8 +10,9 @@ import numpy as np
 from cable_sim.mechanics.constraints.dot import Role, perpendiculars
 from cable_sim.mechanics.frames import cross, skew
 
-#: ``full``: every nodal vector; ``position``: r; ``position_axis``: r and the direction of
-#: r_x (r_x free to stretch along it; needs an element whose nodes carry r_x).
+#: ``full``: every nodal vector (for nodes of (r, r_x) only: as ``position_axis``);
+#: ``position``: r; ``position_axis``: r and the direction of r_x (r_x free to stretch
+#: along it; needs an element whose nodes carry r_x).
 CLAMP_MODES = ("full", "position", "position_axis")
 
 
@@ -39,6 +40,12 @@ class NodeClamp:
                  role=None):
         if mode not in CLAMP_MODES:
             raise ValueError(f"clamp mode {mode!r} is not one of {CLAMP_MODES}")
+        if mode == "full" and tuple(vectors) == ("r", "r_x"):
+            # a gradient-deficient cable's |r_x| is its axial strain there: holding it would
+            # force zero axial strain at the clamp, an O(h) error in the whole first
+            # element's stretch (measured on the paper scene: the clamp strain then
+            # converges as h, and misses the axial part, -0.22 % of 4.4 %, for good)
+            mode = "position_axis"
         if mode == "position_axis" and "r_x" not in vectors:
             raise ValueError(f"clamp mode 'position_axis' holds r_x, which nodes of this "
                              f"element ({', '.join(vectors)}) do not carry")
