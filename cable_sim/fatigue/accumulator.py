@@ -42,26 +42,29 @@ class DamageAccumulator:
     def push(self, samples):
         """Add samples, shape (n, n_channels) or (n_channels,); closed cycles are banked."""
         self._counter.push(samples)
-        self._bank(self._counter.pop_counted())
+        self._bank(self._counter.pop_counted_flat())
 
-    def _bank(self, cycles):
-        for j, cyc in enumerate(cycles):
-            if len(cyc):
-                for m in self.methods:
-                    self._banked[m][j] += cycle_damage(cyc, self.curve, m, **self._mat).sum()
+    def _per_channel(self, flat):
+        """Damage per method and channel of ``(cycles (n, 3), channel (n,))``: all channels'
+        cycles in one batched evaluation per method."""
+        cyc, ch = flat
+        if not len(cyc):
+            return {m: np.zeros(self.n_channels) for m in self.methods}
+        return {m: np.bincount(ch, cycle_damage(cyc, self.curve, m, **self._mat),
+                               minlength=self.n_channels) for m in self.methods}
+
+    def _bank(self, flat):
+        for m, d in self._per_channel(flat).items():
+            self._banked[m] += d
 
     def damage(self):
         """Damage so far per method, shape (n_channels,): banked cycles plus the open
         residue as half cycles (later samples may still close it)."""
-        out = {m: v.copy() for m, v in self._banked.items()}
-        for j, cyc in enumerate(self._counter.cycles()):
-            if len(cyc):
-                for m in self.methods:
-                    out[m][j] += cycle_damage(cyc, self.curve, m, **self._mat).sum()
-        return out
+        open_ = self._per_channel(self._counter.cycles_flat())
+        return {m: v + open_[m] for m, v in self._banked.items()}
 
     def close_residue(self):
         """Bank the open residue as half cycles and start counting afresh (the history
         was cut: a restart of the model, a clock jump)."""
-        self._bank(self._counter.cycles())
+        self._bank(self._counter.cycles_flat())
         self._counter = StreamingRainflow(self.n_channels, self.hysteresis)

@@ -124,3 +124,17 @@ class StreamingRainflow:
             result = [done[done_ch == j] for j in range(self.n_channels)]
         self._state.n_out = 0
         return result
+
+    def cycles_flat(self):
+        """:meth:`cycles` of every channel as one array and the channel of each row:
+        ``(cycles (n, 3), channel (n,))`` (no per-channel split for many channels)."""
+        done, done_ch = self._state.counted()
+        pend, pend_ch = self._state.pending()
+        return np.concatenate((done, pend)), np.concatenate((done_ch, pend_ch))
+
+    def pop_counted_flat(self):
+        """:meth:`pop_counted` as ``(cycles (n, 3), channel (n,))``."""
+        done, done_ch = self._state.counted()
+        out = done.copy(), done_ch.copy()
+        self._state.n_out = 0
+        return out
