@@ -132,7 +132,9 @@ class PointEvaluator:
                                  "the section")
         samples = self._samples(recovery == "midpoint" or recovery is True)
         self._strain = el.strain_operator(samples[0], samples[1], samples[2], samples[3])
-        self._weights = samples[4]             # (P, S): point strain = W @ sample strain
+        W = samples[4]                         # (P, S): point strain = W @ sample strain
+        # pointwise (W = I) needs no product; else a BLAS product, not a P x S einsum
+        self._weights = None if W.shape[0] == W.shape[1] and np.array_equal(W, np.eye(len(W))) else W
         self._supports = (self._find_supports(model)
                           if recovery == "reaction" and model is not None else [])
         if self._supports:
@@ -218,7 +220,9 @@ class PointEvaluator:
         el = self.cable.element
         X = self.element_vectors(q)
         eps = self._strain(X)
-        eps = np.einsum("ps,...sij->...pij", self._weights, eps)
+        if self._weights is not None:
+            flat = eps.reshape(eps.shape[:-2] + (9,))
+            eps = (self._weights @ flat).reshape(flat.shape[:-2] + (-1, 3, 3))
         if self._supports and (lam is not None or fc is not None):
             V = None if v is None else self.element_vectors(v)
             if fc is None:
