@@ -6,7 +6,11 @@ is the one place that wires in the ROS node's bag reader and the Rerun replay).
 
 import hashlib
 import os
+import time
 from pathlib import Path
+
+#: When the package was first imported: the commands' ``run_time_s`` counts from here.
+STARTED = time.perf_counter()
 
 __version__ = "0.2.0"
 

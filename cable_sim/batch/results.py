@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from cable_sim.io.jsonio import dumps, write_atomic
+from cable_sim.io.text import percent
 
 
 def override_keys(jobs):
@@ -140,14 +141,6 @@ def write_results(out, m, jobs, records):
     write_atomic(Path(out) / "results.json", dumps(res, indent=2) + "\n")
     write_atomic(Path(out) / "results.csv", text)
     return res
-
-
-def percent(rel):
-    """A relative error estimate as ``~8.3 %``, ``~53 %``, ``~168 %`` (or ``inf``)."""
-    if rel == "inf" or not math.isfinite(float(rel)):
-        return "inf"
-    p = 100 * float(rel)
-    return f"~{p:.0f} %" if p >= 10 else f"~{p:.2g} %"
 
 
 def _fmt(v):

@@ -1,9 +1,10 @@
 """``cable-sim run`` and ``cable-sim life``."""
 
 import tempfile
+import time
 from pathlib import Path
 
-from cable_sim.batch.results import percent
+from cable_sim.io.text import percent
 from cable_sim.cli.common import scene_and_samples
 from cable_sim.cli.outputs import OutputFolder, check_writable_file, result_files
 from cable_sim.io.jsonio import dumps
@@ -14,8 +15,12 @@ def print_summary(summary):
     tip = summary["tip_position_m"]
     err = summary["error_estimate"]
     print(f"scene            {summary['scene']} ({summary['kind']})")
-    print(f"run time         {summary['run_time_s']:.3f} s for {summary['simulated_time_s']:g} s "
-          f"simulated, {summary['steps']} steps, {summary['newton_iterations']} Newton iterations")
+    comp = err.get("companion_run_time_s")
+    parts = f"the run {summary['solve_time_s']:.2f} s" + (
+        f", error estimate {comp:.2f} s" if comp is not None else "")
+    print(f"run time         {summary['run_time_s']:.2f} s for the command ({parts}); "
+          f"{summary['simulated_time_s']:g} s simulated, {summary['steps']} steps, "
+          f"{summary['newton_iterations']} Newton iterations")
     if "trajectory" in summary:
         print(f"trajectory       {summary['trajectory']['text']}")
     print(f"tip position     [{tip[0]:.6g}, {tip[1]:.6g}, {tip[2]:.6g}] m (world)")
@@ -57,11 +62,15 @@ def format_estimate(err):
 
 
 def _job(args, life):
+    from cable_sim import STARTED
     from cable_sim.runs.job import run_job
     scene, samples = scene_and_samples(args)
     want_frames = args.out is not None or getattr(args, "rerun", None) is not None
-    return run_job(scene, life=life, trajectory_samples=samples, frames=want_frames,
-                   progress=not (args.quiet or args.json))
+    job = run_job(scene, life=life, trajectory_samples=samples, frames=want_frames,
+                  progress=not (args.quiet or args.json))
+    # what the user waited for: the whole command, imports and scene loading included
+    job.summary["run_time_s"] = time.perf_counter() - STARTED
+    return job
 
 
 def _files(job):

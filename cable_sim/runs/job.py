@@ -1,17 +1,20 @@
 """One job = one scene run with the observers its outputs need (the CLI, the batch runner
 and the ROS node's look-ahead all call ``run_job``)."""
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from cable_sim.mechanics.trajectory import describe
-from cable_sim.runs.estimate import run
+from cable_sim.io.text import percent
+from cable_sim.runs.estimate import order, run
 from cable_sim.runs.frames import FrameRecorder
 from cable_sim.runs.life import damage_columns, life_of, scene_points, strain_recovery
 from cable_sim.runs.observers import History, PointRecorder, ReactionRecorder
 from cable_sim.runs.simulate import run_duration
 from cable_sim.scene import SceneError
+from cable_sim.scene.sections import MAX_ELEMENTS
 
 
 #: Points whose life (in the run or its companion) is this many times the critical life or
@@ -21,14 +24,18 @@ RELEVANT_LIFE_RATIO = 1e3
 
 def life_change(main, comp, factor):
     """The life's error estimate from a companion run: the worst relative change (times the
-    Richardson ``factor``) over every point whose life is within ``RELEVANT_LIFE_RATIO`` of
-    the critical life, with that point's name; and the critical point's own."""
+    Richardson ``factor``) over every point of both runs whose life is within
+    ``RELEVANT_LIFE_RATIO`` of the critical life, with that point's name; and the critical
+    point's own (when the companion has it: a coarser mesh has only some of the default
+    points, every other node)."""
     m = main["methods"][0]
     lives = main["life_repeats"]
     crit = main["critical_point"]
     crit_life = lives[crit][m]
     worst, where = 0.0, crit
     for name, by_method in lives.items():
+        if name not in comp["life_repeats"]:
+            continue
         a, b = by_method[m], comp["life_repeats"][name][m]
         if not (np.isfinite(a) and a > 0) and a != b:
             continue
@@ -37,9 +44,11 @@ def life_change(main, comp, factor):
         rel = relative_difference(a, b, factor)
         if rel > worst:
             worst, where = rel, name
-    crit_rel = relative_difference(crit_life, comp["life_repeats"][crit][m], factor)
-    return {"life_point": where, "life_method": m, "life_rel": worst,
-            "critical_point": crit, "critical_life_rel": crit_rel}
+    out = {"life_point": where, "life_method": m, "life_rel": worst, "critical_point": crit}
+    if crit in comp["life_repeats"]:
+        out["critical_life_rel"] = relative_difference(crit_life, comp["life_repeats"][crit][m],
+                                                       factor)
+    return out
 
 
 def reaction_change(main, comp, factor):
@@ -53,6 +62,29 @@ def reaction_change(main, comp, factor):
             if rel > worst:
                 worst, where = rel, joint
     return {"reaction_joint": where, "reaction_rel": worst}
+
+
+def error_warnings(scene, est):
+    """The warning when the run's error estimate (the life's, else the reactions') is above
+    ``solver.max_error``, naming the mesh the estimate's ``h^p`` model says would meet it."""
+    limit = scene.solver.max_error
+    if est.get("life_rel") is not None:
+        e, what = est["life_rel"], f"life at {est['life_point']}"
+    elif est.get("reaction_rel") is not None and est.get("reaction_joint"):
+        e, what = est["reaction_rel"], f"peak force of {est['reaction_joint']}"
+    else:
+        return []
+    if not e > limit:
+        return []
+    n, p = scene.cable.elements, order(scene)
+    head = (f"the error estimate of the {what} ({percent(e)}) is above solver.max_error = "
+            f"{100 * limit:g} %")
+    if not np.isfinite(e):
+        return [f"{head}: refine the mesh (cable-sim study shows how far)"]
+    # 25 % margin on the model's count: the estimate itself is only good to a factor ~2
+    need = int(min(np.ceil(1.25 * n * (e / limit) ** (1.0 / p)), MAX_ELEMENTS))
+    return [f"{head}: about cable.elements = {need} would meet it (from the estimate's "
+            f"h^{p} model; cable-sim study checks it)"]
 
 
 @dataclass
@@ -109,11 +141,14 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
             max_frames=4000):
     """Run a validated scene; with ``life`` add the fatigue results to the summary.
 
+    ``run_time_s`` is the job's wall time (the run, its error-estimate companions and the
+    life), ``solve_time_s`` the run's alone.
     The summary holds the keys of ``cable_sim.runs.simulate``, ``joint_reactions`` for
     robot scenes and, with ``life``: ``points``, ``life_repeats``, ``damage_per_repeat``,
     ``damage_rate_per_s``, ``critical_point``, ``cycle_time_s``, ``counted``; the error
     estimate then also gives the critical point's relative life error.
     """
+    t_start = time.perf_counter()
     if life and not scene.dynamic:
         raise SceneError(f"{scene.path}: a static scene has no load cycles to count: a life "
                          "needs a dynamic scene (e.g. scenes/cantilever_swing.toml); use "
@@ -174,6 +209,8 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     summary, sim, _ = run(scene, [hist], progress=progress, trajectory_samples=trajectory_samples,
                           setup=setup, companion_setup=comp_setup, companion_hook=hook)
     summary["error_estimate"]["tip_held"] = tip_held(scene)
+    summary["warnings"] = summary.get("warnings", []) + error_warnings(scene,
+                                                                       summary["error_estimate"])
     if "reactions" in rec:
         summary["joint_reactions"] = rec["reactions"].summary()
     if sim.trajectory is not None and hasattr(sim.trajectory, "cycle_time"):
@@ -215,6 +252,7 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         columns.update({k: v[keep] for k, v in damage_columns(scene, pr).items()})
         end = traj.duration if traj is not None and traj.repeat > 1 else float(pr.t[-1])
         result.window = (end - res["window_s"], end)
+    summary["run_time_s"] = time.perf_counter() - t_start
     return result
 
 

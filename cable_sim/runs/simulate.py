@@ -95,7 +95,9 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     summary = {
         "scene": scene.path,
         "kind": scene.scene.kind,
+        # the run alone; run_job and the commands replace run_time_s by what a user waits for
         "run_time_s": time.perf_counter() - t_start,
+        "solve_time_s": time.perf_counter() - t_start,
         "simulated_time_s": t_end,
         "steps": steps,
         "newton_iterations": int(newton),

@@ -168,8 +168,13 @@ class SolverSpec:
                       ("auto", "dense", "sparse"))
     kernels: str = key("str", "numba", "element kernels", ("numba", "numpy"))
     error_estimate: str = key("str", "auto", "companion runs for the error estimate (auto: "
-                              "both for dynamic scenes, mesh_doubling for static ones)",
-                              ("auto", "both", "step_doubling", "mesh_doubling", "none"))
+                              "coarse, one companion on half the elements at twice the step; "
+                              "both: at twice the step and on twice the elements)",
+                              ("auto", "coarse", "both", "step_doubling", "mesh_doubling",
+                               "none"))
+    max_error: float = key("float", 0.1, "error estimate of the life (or, without a life, of "
+                           "the reactions) above which the run warns, naming the mesh that "
+                           "would meet it (relative)", positive=True, high=1e3)
     max_strain: float = key("float", 0.3, "largest principal Green-Lagrange strain a run may "
                             "reach; beyond it the run stops (exit 3): the St. Venant-Kirchhoff "
                             "material turns unstable in compression at -1/3; above 0.1 "

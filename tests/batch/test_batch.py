@@ -40,7 +40,7 @@ FAST = [("trajectory.repeat", 1), ("solver.dt", 2e-3),
         ("trajectory.times", [0.0, 0.25, 0.5, 0.75, 1.0]),
         ("solver.error_estimate", "step_doubling")]
 FAST_TOML = "\n".join(f"{k} = {json.dumps(v)}" for k, v in FAST)
-TIMING = {"run_time_s", "companion_run_time_s"}
+TIMING = {"run_time_s", "solve_time_s", "companion_run_time_s"}
 T_SWING = [0.0, 0.25, 0.5, 0.75, 1.0]
 Q_SWING = [0.0, 0.2, 0.4, 0.2, 0.0]
 

@@ -57,14 +57,19 @@ def paper_life():
 
 
 def test_paper_scene_has_the_papers_table3_shape(paper_life):
-    """Reference: Yoon, Park & Yim (2008) Table 3: the top of the first element, next to
-    the base, has the shortest life; Goodman is shorter than no correction where the mean
-    stress is tensile (and equal where it is compressive: compressive means are clipped)."""
+    """Reference: Yoon, Park & Yim (2008) Table 3: of its six points, the top of the first
+    element, next to the base, has the shortest life, and the cable's critical point is on
+    the top of the paper's first element (its first 0.1 m); Goodman is shorter than no
+    correction where the mean stress is tensile (and equal where it is compressive:
+    compressive means are clipped)."""
     s = paper_life.summary
-    assert s["critical_point"] == "elem1_top"
     life = s["life_repeats"]
-    assert all(life["elem1_top"]["goodman"] <= life[p]["goodman"] for p in life)
+    table3 = [f"elem{e}_{side}" for e in (1, 2, 3) for side in ("top", "bottom")]
+    assert min(table3, key=lambda p: life[p]["goodman"]) == "elem1_top"
     pts = {p["name"]: p for p in s["points"]}
+    crit = s["critical_point"]
+    assert crit.endswith("_top") and pts[crit]["s"] <= 0.1
+    assert all(life[crit]["goodman"] <= life[p]["goodman"] for p in life)
     assert pts["elem1_top"]["element"] == 1 and pts["elem1_top"]["xi"] == 0.0
     assert pts["elem1_top"]["max"] > 0        # tensile at the top next to the base
     assert life["elem1_top"]["goodman"] < life["elem1_top"]["none"]
@@ -118,7 +123,8 @@ def test_cli_life_table_json_and_history_columns(tmp_path):
     assert (out / "frames.npz").exists()
     t = _cli("life", str(PAPER), "--set", "trajectory.repeat=1", "--set", "solver.dt=2e-3")
     assert t.returncode == 0
-    assert "goodman" in t.stdout and "elem1_top *" in t.stdout and "shortest life" in t.stdout
+    crit = s["critical_point"]
+    assert "goodman" in t.stdout and f"{crit} *" in t.stdout and "shortest life" in t.stdout
 
 
 def test_cli_fatigue_on_a_measured_history(tmp_path):

@@ -64,7 +64,7 @@ def test_cli_run_json_and_out(tmp_path):
         assert key in s
     assert s["kind"] == "dynamic" and s["steps"] == 50
     assert s["simulated_time_s"] == pytest.approx(0.05)
-    assert s["error_estimate"]["method"] == "both"
+    assert s["error_estimate"]["method"] == "both"      # 3 elements: too few to halve
     assert {"time", "mesh"} <= set(s["error_estimate"])
     assert len(s["error_estimate"]["tip_position_m"]) == 3
     assert json.loads((out / "summary.json").read_text())["steps"] == 50
@@ -79,7 +79,7 @@ def test_cli_static_summary_is_readable():
     """Without --json, a readable summary with the error estimate beside the run time."""
     r = cli("run", str(SCENES / "cantilever_tip_load.toml"))
     assert r.returncode == 0, r.stderr
-    assert "run time" in r.stdout and "error estimate" in r.stdout and "mesh_doubling" in r.stdout
+    assert "run time" in r.stdout and "error estimate" in r.stdout and "coarse" in r.stdout
 
 
 def test_installed_entry_point_runs():

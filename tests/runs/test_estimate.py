@@ -1,0 +1,54 @@
+"""The error estimate's companions and factors, and the warning above solver.max_error."""
+
+from pathlib import Path
+
+import pytest
+
+from cable_sim.runs.estimate import coarse_factor, companion_scene, error_method, order
+from cable_sim.runs.job import error_warnings
+from cable_sim.scene import load_scene, variant
+
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
+
+
+def _swing(**kv):
+    return variant(load_scene(SCENES / "cantilever_swing.toml"), kv)
+
+
+def test_coarse_companion_halves_the_mesh_and_doubles_the_step():
+    sc = _swing(**{"cable.elements": 8})
+    comp = companion_scene(sc, "coarse")
+    assert comp.cable.elements == 4
+    assert comp.solver.dt == pytest.approx(2 * sc.solver.dt)
+    assert comp.solver.error_estimate == "none"
+    static = variant(load_scene(SCENES / "cantilever_tip_load.toml"), {"cable.elements": 6})
+    comp = companion_scene(static, "coarse")
+    assert comp.cable.elements == 3 and comp.solver.dt == static.solver.dt
+
+
+def test_auto_is_coarse_unless_there_is_nothing_coarser():
+    assert error_method(_swing(**{"cable.elements": 4})) == "coarse"
+    assert error_method(_swing(**{"cable.elements": 3})) == "both"
+
+
+def test_richardson_factors():
+    """Second order: a twice coarser companion moves 3 times the error (factor 1/3); an odd
+    mesh's ratio n / (n // 2) > 2 is capped at 2 (the time step's ratio); ancf3243's
+    pointwise clamp strain is first order (factor 1)."""
+    assert coarse_factor(_swing(**{"cable.elements": 4})) == pytest.approx(1 / 3)
+    assert coarse_factor(_swing(**{"cable.elements": 5})) == pytest.approx(1 / 3)
+    sc = _swing(**{"cable.element": "ancf3243", "cable.strain_recovery": "pointwise",
+                   "cable.integration": "default"})
+    assert order(sc) == 1 and coarse_factor(sc) == pytest.approx(1.0)
+
+
+def test_warning_above_max_error_names_a_mesh_from_the_estimate():
+    """err ~ h^2: an estimate 4 times the limit at 8 elements needs 8 x 2 = 16 elements,
+    25 % more for the estimate's own uncertainty: 20."""
+    sc = _swing(**{"cable.elements": 8, "solver.max_error": 0.05})
+    est = {"life_rel": 0.2, "life_point": "s0mm_top"}
+    (w,) = error_warnings(sc, est)
+    assert "s0mm_top" in w and "solver.max_error = 5 %" in w and "cable.elements = 20" in w
+    assert error_warnings(sc, {"life_rel": 0.04, "life_point": "x"}) == []
+    assert "refine the mesh" in error_warnings(sc, {"life_rel": float("inf"),
+                                                    "life_point": "x"})[0]
