@@ -16,6 +16,7 @@ from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
 from cable_sim.runs.observers import StateBlock, StrainGuard, observe
+from cable_sim.runs.twist import check_twist
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.fused import advance, program_for
@@ -33,6 +34,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     """
     t_start = time.perf_counter()
     sim = build(scene, trajectory_samples)
+    if scene.dynamic:
+        check_twist(scene, sim, run_duration(scene, sim))
     observers = list(observers) + (list(setup(sim)) if setup else [])
     every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
     at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
