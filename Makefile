@@ -39,7 +39,12 @@ chromium:
 docs: setup
 	$(PY) -m cable_sim.scene.docs > docs/scene_keys.md
 
-bench: setup
+# Exudyn for benchmarks/bench_vs_exudyn.py, re-installed when the dependency list changes.
+$(VENV)/.bench-installed: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[bench]'
+	touch $@
+
+bench: setup $(VENV)/.bench-installed
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 clean:
