@@ -13,9 +13,19 @@ The CPU time the workers used, over ``wall time x workers``, shows whether they 
 cores: well below 1 means other processes took CPU (the speed-up then says more about the
 machine than about the batch).  The load average before each measurement is printed too.
 The results of every measurement are checked to be identical (same runs, same lives).
+
+Per-run overhead: the batch's wall time per run (``wall x workers / runs``) less the run's own
+``solve_time_s`` (its summary's: the main run's ``simulate``), mean over the runs; the bar is
+0.5 s.  It is split into what the runs' summaries say: the error-estimate companions
+(``error_estimate.companion_run_time_s``), the life and the rest of ``run_job``
+(``run_time_s`` less the two), the worker's wrapping of the result (``batch.wall_time_s`` less
+``run_time_s``), and the pool's share, the rest: spawning the workers and importing cable-sim
+in them (once a worker: a ``ProcessPoolExecutor`` worker takes run after run), handing tasks
+and results across, writing the records and the results, and workers idle at the end.
 """
 
 import argparse
+import json
 import os
 import resource
 import sys
@@ -40,12 +50,31 @@ def measure(manifest, workers):
         cpu0, t0 = _children_cpu(), time.perf_counter()
         res = run_batch(manifest, Path(tmp) / "out", workers=workers, progress=False)
         wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
-    if res.failed:
-        errors = sorted({e["error"] for e in res.results["runs"] if e["error"]})
-        sys.exit(f"{res.failed} runs failed (the benchmark needs a clean manifest): "
-                 + "; ".join(errors))
+        if res.failed:
+            errors = sorted({e["error"] for e in res.results["runs"] if e["error"]})
+            sys.exit(f"{res.failed} runs failed (the benchmark needs a clean manifest): "
+                     + "; ".join(errors))
+        summaries = [json.loads((Path(tmp) / "out" / e["summary"]).read_text())
+                     for e in res.results["runs"]]
     lives = {e["name"]: e["life_repeats"] for e in res.results["runs"]}
-    return wall, cpu, load, lives
+    return wall, cpu, load, lives, times(summaries)
+
+
+def times(summaries):
+    """Mean per-run seconds from the runs' summaries: solve, companions, the rest of the
+    job (life), the worker's wrapping; and the largest and smallest solve."""
+    def mean(xs):
+        xs = list(xs)
+        return sum(xs) / len(xs)
+    solve = [s["solve_time_s"] for s in summaries]
+    comp = [(s.get("error_estimate") or {}).get("companion_run_time_s") or 0.0
+            for s in summaries]
+    job = [s["run_time_s"] for s in summaries]
+    worker = [s["batch"]["wall_time_s"] for s in summaries]
+    return {"solve": mean(solve), "companions": mean(comp),
+            "life": mean(j - a - b for j, a, b in zip(job, solve, comp)),
+            "wrap": mean(w - j for w, j in zip(worker, job)), "worker": mean(worker),
+            "solve_min": min(solve), "solve_max": max(solve)}
 
 
 def main(argv=None):
@@ -62,21 +91,36 @@ def main(argv=None):
     print(f"{'workers':>7} {'runs':>5} {'wall s':>8} {'runs/min':>9} {'speed-up':>9} "
           f"{'CPU/(wall*workers)':>19} {'load avg':>9}")
     ref_wall, ref_lives = None, None
+    split = {}
     for w in args.workers:
         best = None
         for _ in range(args.repeat):
-            wall, cpu, load, lives = measure(args.manifest, w)
+            wall, cpu, load, lives, t = measure(args.manifest, w)
             if ref_lives is not None and lives != ref_lives:
                 sys.exit(f"results with {w} workers differ from {args.workers[0]} worker(s)")
             ref_lives = lives
             if best is None or wall < best[0]:
-                best = (wall, cpu, load)
-        wall, cpu, load = best
+                best = (wall, cpu, load, t)
+        wall, cpu, load, t = best
         ref_wall = ref_wall or wall
         n = len(ref_lives)
+        split[w] = (wall * w / n, t)
         print(f"{w:>7} {n:>5} {wall:>8.1f} {60 * n / wall:>9.2f} {ref_wall / wall:>9.2f} "
               f"{cpu / (wall * w):>19.2f} {load:>9.2f}", flush=True)
     print("bar: speed-up >= 1.7 with 2 workers")
+    print("per-run overhead = wall x workers / runs - the run's solve_time_s (means, s; bar "
+          "<= 0.5 s); its parts:")
+    print(f"{'workers':>7} {'wall/run':>9} {'solve':>7} {'[min-max]':>13} {'overhead':>9} "
+          f"{'bar':>5} | {'companions':>10} {'life etc.':>9} {'wrap':>6} {'pool':>6}")
+    for w, (per_run, t) in split.items():
+        over = per_run - t["solve"]
+        print(f"{w:>7} {per_run:>9.2f} {t['solve']:>7.2f} "
+              f"{'[%.2f-%.2f]' % (t['solve_min'], t['solve_max']):>13} {over:>9.2f} "
+              f"{'ok' if over <= 0.5 else 'BELOW':>5} | {t['companions']:>10.2f} "
+              f"{t['life']:>9.2f} {t['wrap']:>6.2f} {per_run - t['worker']:>6.2f}")
+    print("companions: the error estimate's runs; life etc.: run_job less the run and the "
+          "companions; wrap: the worker's JSON of the summary; pool: the rest (spawn, imports, "
+          "tasks and results across, records, idle workers)")
 
 
 if __name__ == "__main__":
