@@ -114,8 +114,8 @@ def main(argv=None):
           f"{'bar':>5} | {'companions':>10} {'life etc.':>9} {'wrap':>6} {'pool':>6}")
     for w, (per_run, t) in split.items():
         over = per_run - t["solve"]
-        print(f"{w:>7} {per_run:>9.2f} {t['solve']:>7.2f} "
-              f"{'[%.2f-%.2f]' % (t['solve_min'], t['solve_max']):>13} {over:>9.2f} "
+        spread = f"[{t['solve_min']:.2f}-{t['solve_max']:.2f}]"
+        print(f"{w:>7} {per_run:>9.2f} {t['solve']:>7.2f} {spread:>13} {over:>9.2f} "
               f"{'ok' if over <= 0.5 else 'BELOW':>5} | {t['companions']:>10.2f} "
               f"{t['life']:>9.2f} {t['wrap']:>6.2f} {per_run - t['worker']:>6.2f}")
     print("companions: the error estimate's runs; life etc.: run_job less the run and the "

@@ -78,7 +78,7 @@ def measure_command(elements, duration=None):
     if duration is not None:
         args += ["--set", f"scene.duration={duration}"]
     cpu0, t0 = _children_cpu(), time.perf_counter()
-    p = subprocess.run(args, cwd=ROOT, capture_output=True, text=True)
+    p = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, check=False)
     wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
     if p.returncode != 0:
         sys.exit(f"{' '.join(args)}: exit {p.returncode}: {p.stderr.strip()}")

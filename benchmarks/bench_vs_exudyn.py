@@ -43,11 +43,12 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from cable_sim.mechanics.strain import Point  # noqa: E402 - after the BLAS setting
-from cable_sim.runs.life import strain_recovery  # noqa: E402
-from cable_sim.runs.observers import PointRecorder  # noqa: E402
-from cable_sim.runs.simulate import simulate  # noqa: E402
-from cable_sim.scene import load_scene  # noqa: E402
+# imported after the BLAS setting
+from cable_sim.mechanics.strain import Point
+from cable_sim.runs.life import strain_recovery
+from cable_sim.runs.observers import PointRecorder
+from cable_sim.runs.simulate import simulate
+from cable_sim.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "scenes" / "cantilever_swing.toml"

@@ -71,9 +71,16 @@ def build(n_elements, dt=1e-3, duration=2.0, drive="symbolic", linear_solver="au
           newton_tol=1e-7, modified_newton=True):
     """Build the Exudyn system; returns (SC, mbs, simulation settings, handles dict)."""
     exu = _import_exudyn()
-    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass,
-                                      MarkerNodeCoordinate, NodePointGround, NodePointSlope1,
-                                      ObjectANCFCable, ObjectConnectorCoordinate, SensorNode)
+    from exudyn.itemInterface import (
+        LoadMassProportional,
+        MarkerBodyMass,
+        MarkerNodeCoordinate,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectANCFCable,
+        ObjectConnectorCoordinate,
+        SensorNode,
+    )
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -124,7 +131,7 @@ def build(n_elements, dt=1e-3, duration=2.0, drive="symbolic", linear_solver="au
     ss.linearSolver.solverType = (exu.LinearSolverType.EXUdense if linear_solver == "dense"
                                   else exu.LinearSolverType.EigenSparse)
     ti = ss.timeIntegration
-    ti.numberOfSteps = int(round(duration / dt))
+    ti.numberOfSteps = round(duration / dt)
     ti.endTime = duration
     ti.verboseMode = 0
     ti.adaptiveStep = False                       # fixed dt; a Newton failure is an error
@@ -215,7 +222,7 @@ def run_exudyn_swing(n_elements, dt=1e-3, duration=2.0, drive="symbolic", linear
     """
     exu = _import_exudyn()
     c0, w0 = time.process_time(), time.perf_counter()
-    SC, mbs, ss, hd = build(n_elements, dt, duration, drive, linear_solver, newton_tol,
+    _sc, mbs, ss, hd = build(n_elements, dt, duration, drive, linear_solver, newton_tol,
                             modified_newton)
     cs = time.process_time()
     mbs.SolveStatic(ss)
@@ -235,8 +242,8 @@ def run_exudyn_swing(n_elements, dt=1e-3, duration=2.0, drive="symbolic", linear
     newton = int(solver.it.newtonStepsCount)
     n0 = mbs.GetSensorStoredData(hd["sensors"][0])
     n1 = mbs.GetSensorStoredData(hd["sensors"][1])
-    t, top, eps, K, drive_err = clamp_top_strain(n0, n1, hd["element_length"])
-    expected = int(round(duration / dt)) + 1
+    t, top, _eps, _k, drive_err = clamp_top_strain(n0, n1, hd["element_length"])
+    expected = round(duration / dt) + 1
     if len(t) != expected or abs(t[-1] - duration) > 1e-9:
         raise RuntimeError(f"sensor rows {len(t)} (expected {expected}), last t {t[-1]}")
     steps = len(t) - 1                    # one sensor row per step, plus t = 0
