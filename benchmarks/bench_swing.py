@@ -6,9 +6,9 @@ For 3, 16, 48 and 200 elements (the default element), interleaved over ``--repea
 medians printed:
 
 * loop: wall time of ``simulate`` in this process after a warm-up run of the same mesh
-  (kernels loaded or compiled, caches warm), its real-time factor (simulated s / wall s) and
-  Newton iterations per step; the numpy reference kernels beside it at 3 and 16 elements only
-  (they take seconds beyond);
+  (kernels loaded or compiled, caches warm), its real-time factor (simulated s / wall s), its
+  CPU time and Newton iterations per step; the numpy reference kernels beside it at 3 and 16
+  elements only (they take seconds beyond);
 * command: ``cable-sim run scenes/cantilever_swing.toml --json --set
   solver.error_estimate='"none"' --set cable.elements=N`` as a subprocess (what a user
   types): ``run_time_s`` from its JSON (the whole command's wall time from the package's
@@ -45,15 +45,16 @@ BARS = {3: 10.0, 16: 5.0, 48: 2.0, 200: 0.5}
 
 
 def measure_loop(elements, kernels="numba", duration=2.0):
-    """(wall s, real-time factor, Newton iterations per step, steps) of one in-process run."""
+    """Wall and CPU s, real-time factor, Newton iterations per step, steps of one in-process
+    run."""
     over = [f"cable.elements={elements}", f'solver.kernels="{kernels}"',
             'solver.error_estimate="none"']
     scene = load_scene(SCENE, over + [f"scene.duration={duration}"])
     simulate(load_scene(SCENE, over + ["scene.duration=0.01"]))   # compile / warm caches
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     s, _, _ = simulate(scene)
-    wall = time.perf_counter() - t0
-    return {"wall_s": wall, "rtf": s["simulated_time_s"] / wall,
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"wall_s": wall, "cpu_s": cpu, "rtf": s["simulated_time_s"] / wall,
             "newton_per_step": s["newton_iterations"] / s["steps"], "steps": s["steps"]}
 
 
@@ -128,8 +129,10 @@ def main(argv=None):
     load1 = os.getloadavg()
     print(f"{args.repeat} interleaved rounds, medians; load average {load0[0]:.2f} before, "
           f"{load1[0]:.2f} after (1 min)")
-    print(f"{'':>8} | {'loop (in-process, warm)':^40} | {'cable-sim run --json (subprocess)':^76}")
-    print(f"{'elements':>8} | {'kernels':>7} {'wall s':>7} {'RTF':>7} {'Newton/step':>11} "
+    print(f"{'':>8} | {'loop (in-process, warm)':^47} | "
+          f"{'cable-sim run --json (subprocess)':^76}")
+    print(f"{'elements':>8} | {'kernels':>7} {'wall s':>7} {'RTF':>7} {'CPU s':>6} "
+          f"{'Newton/step':>11} "
           f"{'us/el-step':>10} | {'run_time_s':>10} {'RTF':>6} {'bar':>5} {'':>5} "
           f"{'solve_time_s':>12} {'process wall s':>14} {'CPU s':>6} {'us/el-step':>10}")
     for n in MESHES:
@@ -141,6 +144,7 @@ def main(argv=None):
                 continue
             r = loop[n, k]
             left = (f"{n:>8} | {k:>7} {med(r, 'wall_s'):>7.3f} {med(r, 'rtf'):>7.2f} "
+                    f"{med(r, 'cpu_s'):>6.3f} "
                     f"{med(r, 'newton_per_step'):>11.2f} "
                     f"{1e6 * med(r, 'wall_s') / (r[0]['steps'] * n):>10.2f} | ")
             if k == "numba":
