@@ -23,7 +23,8 @@ QUANTITIES = {
     "max_principal": "maximum principal stress, Pa",
     "signed_von_mises": "von Mises stress with the sign of the abs-max principal, Pa",
     "axial_stress": "axial normal stress S_11, Pa",
-    "axial_strain": "axial Green-Lagrange strain eps_11 (strain-life curves), 1",
+    "axial_strain": "axial strain eps_11 (strain-life curves; Green-Lagrange for ancf3243 and "
+                    "ancf3333, the fibre's engineering strain for ancf_cable), 1",
 }
 
 
@@ -131,7 +132,10 @@ class PointEvaluator:
                 raise ValueError(f"point {p.name}: xi must be in [0, 1] and (y, z) inside "
                                  "the section")
         samples = self._samples(recovery == "midpoint" or recovery is True)
-        self._strain = el.strain_operator(samples[0], samples[1], samples[2], samples[3])
+        # a beam-theory element's fibre strain alone (no tensors of zeros per point)
+        self._fibre = not el.torsion and hasattr(el, "fibre_strain_operator")
+        make = el.fibre_strain_operator if self._fibre else el.strain_operator
+        self._strain = make(samples[0], samples[1], samples[2], samples[3])
         W = samples[4]                         # (P, S): point strain = W @ sample strain
         # pointwise (W = I) needs no product; else a BLAS product, not a P x S einsum
         self._weights = None if W.shape[0] == W.shape[1] and np.array_equal(W, np.eye(len(W))) else W
@@ -211,32 +215,53 @@ class PointEvaluator:
         q = np.asarray(q)[..., : self.cable.n]
         return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
 
-    def evaluate(self, q, lam=None, v=None, t=0.0, fc=None):
+    def evaluate(self, q, lam=None, v=None, t=0.0, fc=None, tensors=True):
         """Strain tensors (..., P, 3, 3), stresses and quantities at coordinates q (n,) or a
         block of them (T, n) (with ``lam`` (T, m), ``v`` (T, n), ``t`` (T,)); with the
         multipliers, supported ends' strain comes from the reaction when the evaluator was
         made with ``recovery = "reaction"``.  ``fc`` (..., model.n_forces), the constraints'
-        forces where the stepper gave them, saves computing them from ``lam``."""
+        forces where the stepper gave them, saves computing them from ``lam``.  Without
+        ``tensors`` the first two are None (a beam element's quantities need none)."""
         el = self.cable.element
         X = self.element_vectors(q)
         eps = self._strain(X)
         if self._weights is not None:
-            flat = eps.reshape(eps.shape[:-2] + (9,))
-            eps = (self._weights @ flat).reshape(flat.shape[:-2] + (-1, 3, 3))
+            if self._fibre:
+                eps = eps @ self._weights.T
+            else:
+                flat = eps.reshape(eps.shape[:-2] + (9,))
+                eps = (self._weights @ flat).reshape(flat.shape[:-2] + (-1, 3, 3))
         if self._supports and (lam is not None or fc is not None):
             V = None if v is None else self.element_vectors(v)
             if fc is None:
                 fc = self._constraint_forces(np.asarray(q), np.asarray(lam), t)
             R = np.stack([np.asarray(fc)[..., idx].sum(axis=-2) for _, _, idx in self._supports],
                          axis=-2)
-            eps[..., self._support_index, :, :] = self._end_strain(X, R, V)
+            end = self._end_strain(X, R, V)
+            if self._fibre:
+                eps[..., self._support_index] = end[..., 0, 0]
+            else:
+                eps[..., self._support_index, :, :] = end
+        if self._fibre:
+            # the fibre is in uniaxial stress: S_11 = E eps_11, its principal stresses S_11
+            # and two zeros, its von Mises stress |S_11|
+            s11 = el.material.youngs_modulus * eps
+            qty = {"abs_max_principal": s11, "max_principal": np.maximum(s11, 0.0),
+                   "signed_von_mises": s11, "axial_stress": s11, "axial_strain": eps}
+            if not tensors:
+                return None, None, qty
+            e = eps
+            eps = np.zeros(e.shape + (3, 3))
+            eps[..., 0, 0] = e
         if not el.torsion:
             # a beam-theory element gives the fibre strain only; the fibre is in uniaxial
             # stress, so it contracts by -nu eps and carries S_11 = E eps_11 alone
             eps = eps.copy()
             eps[..., 1, 1] = eps[..., 2, 2] = -el.material.poisson * eps[..., 0, 0]
         S = stress_from_strain(eps, el.material)
-        return eps, S, counted_quantities(eps, S, uniaxial=not el.torsion)
+        if not self._fibre:
+            qty = counted_quantities(eps, S, uniaxial=not el.torsion)
+        return eps, S, qty
 
     def _constraint_forces(self, q, lam, t):
         """``Model.constraint_forces`` of one state (n,) or a block of them (T, n)."""

@@ -128,7 +128,7 @@ class FrameRecorder:
         self.poi.append(pos[k: k + P])
         self.poi_axis.append(pos[k + P:])
         self.nodes.append(cab.node_positions(q).copy())
-        _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t)
+        _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t, tensors=False)
         m = self._n_mid
         self.counted_tb.append(qty[self.quantity][:m].reshape(-1, 2))
         self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))

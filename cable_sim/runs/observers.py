@@ -101,14 +101,16 @@ class PointRecorder:
         return self.evaluator.evaluate(q)
 
     def __call__(self, sim, state):
-        _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t)
+        _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t,
+                                            tensors=False)
         self.t.append(state.t)
         for k, v in qty.items():
             self.values[k].append(v[None, :])
 
     def observe(self, sim, block):
         """A block of states at once (the strain of every point and step in a few products)."""
-        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t, block.fc)
+        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t, block.fc,
+                                            tensors=False)
         self.t.extend(block.t.tolist())
         for k, v in qty.items():
             self.values[k].append(v)

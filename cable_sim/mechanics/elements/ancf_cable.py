@@ -353,27 +353,42 @@ class ANCFCable:
         ``[0, 0]`` holds ``eps0 - (kappa_1 - kappa0_1) y - (kappa_2 - kappa0_2) z`` (module
         docstring), the other components are zero (no shear or torsion in this element).
         """
+        fibre = self.fibre_strain_operator(element, xi, y, z)
+
+        def strain(X):
+            e = fibre(X)
+            out = np.zeros(e.shape + (3, 3))
+            out[..., 0, 0] = e
+            return out
+
+        return strain
+
+    def fibre_strain_operator(self, element, xi, y, z):
+        """Callable X (..., ne, 4, 3) -> the fibre strain ``[0, 0]`` of ``strain_operator``
+        (..., n) alone.  Fibres of one section station (same element and xi) share the
+        centre line's stretch, curvature and section frame: computed once a station."""
         element = np.asarray(element, np.int64).reshape(-1)
         xi = np.asarray(xi, float).reshape(-1)
         y = np.broadcast_to(np.asarray(y, float), xi.shape).copy()
         z = np.broadcast_to(np.asarray(z, float), xi.shape).copy()
-        pd = self._point_data(element, xi)
+        stations, inv = np.unique(np.stack([element, xi], axis=1), axis=0, return_inverse=True)
+        inv = inv.reshape(-1)
+        pd = self._point_data(stations[:, 0].astype(np.int64), stations[:, 1])
         D1, D2, g0, t0 = pd["dN"], pd["ddN"], pd["g0"], pd["t0"]
         n1, n2 = pd["n1"], pd["n2"]
-        k0 = (pd["k0"][:, 0] * y + pd["k0"][:, 1] * z)
+        k0 = (pd["k0"][inv, 0] * y + pd["k0"][inv, 1] * z)
+        el = stations[:, 0].astype(np.int64)
 
         def strain(X):
-            Xe = X[..., element, :, :]                   # leading (time) dims broadcast
+            Xe = X[..., el, :, :]                        # leading (time) dims broadcast
             a = np.einsum("ni,...nia->...na", D1, Xe)
             b = np.einsum("ni,...nia->...na", D2, Xe)
             g = np.linalg.norm(a, axis=-1)
             t = a / g[..., None]
             k = (b - _dot(t, b)[..., None] * t) / (g * g0)[..., None]
-            d = (y[:, None] * minimal_rotation(t0, t, n1, n1)
-                 + z[:, None] * minimal_rotation(t0, t, n2, n1))
-            out = np.zeros(g.shape + (3, 3))
-            out[..., 0, 0] = g / g0 - 1.0 - (_dot(k, d) - k0)
-            return out
+            k1 = _dot(k, minimal_rotation(t0, t, n1, n1))   # kappa_1, kappa_2 a station
+            k2 = _dot(k, minimal_rotation(t0, t, n2, n1))
+            return (g / g0)[..., inv] - 1.0 - (k1[..., inv] * y + k2[..., inv] * z - k0)
 
         return strain
 
