@@ -3,23 +3,44 @@ detector and the three-point stack, fed sample by sample for many channels at on
 
 The plain-Python reference they must equal is in ``rainflow.py``; ``HAVE_NUMBA`` tells
 whether they are compiled (without numba they run as Python, slowly but identically).
+They are compiled (or loaded from numba's cache) at their first call, not at import: numba's
+import and start-up cost about a second, which a run that counts no cycles should not pay.
 """
+
+import functools
+import importlib.util
 
 import numpy as np
 
-try:
-    import numba
+#: numba is installed (found without importing it; ``sys.modules["numba"] = None`` hides it)
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only where numba is missing
-    numba = None
-    HAVE_NUMBA = False
+
+class _LazyKernel:
+    """``func`` compiled by numba at its first call; ``py_func`` is the Python function.
+
+    Should numba fail to import after all, the Python function runs (the same counts)."""
+
+    def __init__(self, func):
+        functools.update_wrapper(self, func)
+        self.py_func = func
+        self._call = None
+
+    def __call__(self, *args):
+        if self._call is None:
+            try:
+                import numba
+            except ImportError:  # pragma: no cover - a broken numba installation
+                self._call = self.py_func
+            else:
+                self._call = numba.njit(cache=True)(self.py_func)
+        return self._call(*args)
 
 
 def _njit(func):
-    """Compile ``func`` with numba when available; otherwise leave it as Python."""
+    """``func`` compiled with numba at its first call when numba is installed; else Python."""
     if HAVE_NUMBA:
-        return numba.njit(cache=True)(func)
+        return _LazyKernel(func)
     return func
 
 

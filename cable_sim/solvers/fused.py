@@ -18,7 +18,6 @@ from cable_sim.mechanics.frames import (FixedFrame, RotatingFrame, SpinProfile,
                                         SwingProfile)
 from cable_sim.mechanics.robot import LinkFrame
 from cable_sim.mechanics.trajectory import Trajectory
-from cable_sim.solvers import _stepping_kernels as _k
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.linear import Factorization
 
@@ -170,6 +169,7 @@ def advance(stepper, program, state, dt, n):
     """``n`` steps of ``dt`` from ``state``: the final state and the block of steps
     ``(t (n,), q (n, nq), v (n, nq), lam (n, m))``.  A step the compiled Newton loop cannot
     converge is taken by the Python stepper (which halves it if it must)."""
+    from cable_sim.solvers import _stepping_kernels as _k   # numba: only a compiled run loads it
     from cable_sim.solvers.generalized_alpha import REFRESH_THETA, State
     st, md = stepper, stepper.model
     h = float(dt)

@@ -23,12 +23,16 @@ import numpy as np
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.linear import Factorization
 
-try:
-    from cable_sim.solvers._newton_kernels import cable_newton as _nb_cable_newton
-    from cable_sim.solvers._newton_kernels import newton_update as _nb_update
-    from cable_sim.solvers._newton_kernels import predict as _nb_predict
-except ImportError:  # numba missing: the numpy path below (the tested reference) is used
-    _nb_update = _nb_cable_newton = _nb_predict = None
+
+def _have_newton_kernels():
+    """Whether the compiled Newton kernels import (numba, loaded only by a compiled stepper:
+    its import and start-up cost about a second); without them the numpy path below (the
+    tested reference) is used."""
+    try:
+        import cable_sim.solvers._newton_kernels  # noqa: F401
+    except ImportError:  # numba missing
+        return False
+    return True
 
 
 #: A factorization from an earlier iterate is rebuilt when Newton's contraction ratio exceeds
@@ -78,14 +82,17 @@ class GeneralizedAlpha:
         Step halvings allowed before giving up.
     newton : {"modified", "full"}
         Reuse the factorization while it contracts, or rebuild it every iteration.
-    compiled : bool
-        Use the compiled Newton update on the dense path (numpy path otherwise).
+    compiled : bool or None
+        Use the compiled Newton update on the dense path (numpy path otherwise); None: when
+        the element's kernels are compiled (``kernels = "numba"``).
     """
 
     def __init__(self, model, rho_inf=0.8, tol=1e-10, max_iter=12, max_halvings=10,
-                 newton="modified", compiled=True, constraint_tol=1e-10):
+                 newton="modified", compiled=None, constraint_tol=1e-10):
         self.model = model
-        self.compiled = compiled and _nb_update is not None
+        if compiled is None:
+            compiled = model.cable.element.kernels == "numba"
+        self.compiled = compiled and _have_newton_kernels()
         # The fully compiled step: cable-only models with linear constraints, dense algebra,
         # an element with a compiled force kernel.
         self._kernel = model.cable.element.kernel
@@ -159,7 +166,8 @@ class GeneralizedAlpha:
                 self.stats["factorizations"] += 1
                 refreshed, fresh = True, False
             f = self._fact
-            code, it_new, err, phimax = _nb_cable_newton(
+            from cable_sim.solvers._newton_kernels import cable_newton
+            code, it_new, err, phimax = cable_newton(
                 q, v, qdd, abar, lam, md.M, md.loads, B, g, kern.kind, kern.floats, kern.ints, tau,
                 f.lu, f.piv, ck, bp, gamma / (beta * h), 1.0 / (beta * h * h), self.tol,
                 self.constraint_tol, self.max_iter, refreshed, it, prev, REFRESH_THETA,
@@ -189,7 +197,8 @@ class GeneralizedAlpha:
         fresh = (self._fact is None or abs(h / self._fact_h - 1.0) > 0.05
                  or self.newton == "full")
         if self._fused:
-            q, v, qdd, abar = _nb_predict(s.q, s.v, s.a, s.abar, h, am, beta, gamma)
+            from cable_sim.solvers._newton_kernels import predict
+            q, v, qdd, abar = predict(s.q, s.v, s.a, s.abar, h, am, beta, gamma)
             return self._attempt_fused(s, h, t1, q, v, qdd, abar, lam, fresh, ck, cc, bp)
         # Predictor: the true acceleration keeps its last value.
         qdd = s.a.copy()
@@ -216,8 +225,10 @@ class GeneralizedAlpha:
             phi = md.phi(q, t1)
             self.stats["newton_iterations"] += 1
             if self.compiled and self._fact.dense:
-                err = _nb_update(md.M, J, lam, Q, phi, qdd, q, v, abar, self._fact.lu,
-                                 self._fact.piv, ck, bp, gamma / (beta * h), 1.0 / (beta * h * h))
+                from cable_sim.solvers._newton_kernels import newton_update
+                err = newton_update(md.M, J, lam, Q, phi, qdd, q, v, abar, self._fact.lu,
+                                    self._fact.piv, ck, bp, gamma / (beta * h),
+                                    1.0 / (beta * h * h))
                 if err < 0.0:
                     self._fact = None
                     return None, "non-finite Newton correction"

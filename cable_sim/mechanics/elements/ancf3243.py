@@ -42,14 +42,9 @@ the reference Jacobian), ``G = dN R^-1``, so ``eps_11`` is the axial strain of t
 
 import numpy as np
 
-from cable_sim.mechanics.elements.base import ForceKernel
+from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
 from cable_sim.mechanics.quadrature import gauss_unit
-
-try:
-    from cable_sim.mechanics.elements import _ancf3243_numba as _nb
-except ImportError:  # numba missing: the numpy path (the tested reference) is used
-    _nb = None
 
 #: Gauss points along the axis and the section rule's degree; see the module docstring.
 N_AXIAL, SECTION_DEGREE = 5, 4
@@ -171,18 +166,19 @@ class ANCF3243:
         else:
             raise ValueError(f"unknown integration scheme {integration!r}")
         ne = self.n_elements
-        self.kernels = kernels if _nb is not None else "numpy"
+        nb = compiled_kernels("_ancf3243_numba", kernels)
+        self.kernels = "numpy" if kernels == "numba" and nb is None else kernels
         self._C = C.reshape(ne, 64, 64)
         # Layout (e, K, I, J, L) = C[e, K, I, L, J] so that both Jacobian products are plain
         # batched matmuls (see jacobians()).
         self._P = C.transpose(0, 1, 2, 4, 3).reshape(ne, 8, 512)
-        self._Cs = None if _nb is None else _nb.symmetric_tensor(C)
+        self._Cs = None if nb is None else nb.symmetric_tensor(C)
         self._A0 = np.einsum("eia,eja->eij", X0, X0).reshape(ne, 64)
         # S_hat(A0) = 0 exactly: the reference shape is stress free, however curved.
         self._S0 = (self._C @ self._A0[:, :, None]).reshape(ne, 8, 8)
-        self.kernel = (None if self.kernels != "numba" else
+        self.kernel = (None if nb is None else
                        ForceKernel(KERNEL_IDS[self.kind],
-                                   *_nb.kernel_arrays(self._Cs, self._S0, self.first)))
+                                   *nb.kernel_arrays(self._Cs, self._S0, self.first)))
 
     # --- precomputation -------------------------------------------------------------
     def _integrate(self, X0, D, n_axial, degree, with_mass):
@@ -292,8 +288,9 @@ class ANCF3243:
     def global_forces(self, q, v=None):
         """Internal force of the whole chain from its coordinates, shape (12 * n_nodes,)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3243_numba as nb
             tau = self.damping if v is not None else 0.0
-            return _nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
+            return nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
                                      self.first)
         X = self.element_vectors(q)
         V = None if v is None else self.element_vectors(v)
@@ -302,8 +299,9 @@ class ANCF3243:
     def global_jacobians(self, q, v=None):
         """Internal force (n,) and element Jacobians (ne, 24, 24) w.r.t. q and v (or None)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3243_numba as nb
             tau = self.damping if v is not None else 0.0
-            f, K, Cd = _nb.global_jacobians(q, q if v is None else v, self._Cs, self._P,
+            f, K, Cd = nb.global_jacobians(q, q if v is None else v, self._Cs, self._P,
                                             self._S0, tau, self.first)
             return f, K, (Cd if tau != 0.0 else None)
         X = self.element_vectors(q)

@@ -112,13 +112,9 @@ from cable_sim.mechanics.elements._ancf3333_terms import (
     integration_terms,
     shape_functions,
 )
-from cable_sim.mechanics.elements.base import ForceKernel
+from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
 
-try:
-    from cable_sim.mechanics.elements import _ancf3333_numba as _nb
-except ImportError:  # numba missing: the numpy path (the tested reference) is used
-    _nb = None
 
 class ANCF3333:
     """A mesh of three-node ANCF 3333 beam elements (one or several chains).
@@ -184,7 +180,8 @@ class ANCF3333:
             raise ValueError("element lengths must be positive")
         if kernels not in ("numba", "numpy"):
             raise ValueError(f"kernels must be 'numba' or 'numpy', got {kernels!r}")
-        self.kernels = kernels if _nb is not None else "numpy"
+        nb = compiled_kernels("_ancf3333_numba", kernels)
+        self.kernels = "numba" if nb is not None else "numpy"
         self.section, self.material = section, material
         self.damping = float(damping)
         if integration == "default":
@@ -228,13 +225,11 @@ class ANCF3333:
         self._S0 = np.ascontiguousarray((self._C @ self._A0[:, :, None]).reshape(ne, NV, NV))
 
         self.kernel = None
-        if _nb is not None:   # folded tensors of the compiled kernels (see _ancf3333_numba)
-            self._Cs = _nb.symmetric_tensor(C)            # (ne, 45, 45)
-            self._Ps = _nb.jacobian_tensor(C)             # (ne, 9, 9, 45)
-            if self.kernels == "numba":
-                self.kernel = ForceKernel(KERNEL_IDS[self.kind],
-                                          *_nb.kernel_arrays(self._Cs, self._S0,
-                                                             self.element_dofs))
+        if nb is not None:   # folded tensors of the compiled kernels (see _ancf3333_numba)
+            self._Cs = nb.symmetric_tensor(C)            # (ne, 45, 45)
+            self._Ps = nb.jacobian_tensor(C)             # (ne, 9, 9, 45)
+            self.kernel = ForceKernel(KERNEL_IDS[self.kind],
+                                      *nb.kernel_arrays(self._Cs, self._S0, self.element_dofs))
 
     # --- precomputation -------------------------------------------------------------
     def _points(self, X0, n_axial, rule, block):
@@ -366,8 +361,9 @@ class ANCF3333:
     def global_forces(self, q, v=None):
         """Internal force of the whole mesh, shape (n,)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3333_numba as nb
             tau = self.damping if v is not None else 0.0
-            return _nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
+            return nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
                                      self.element_dofs)
         X = self.element_vectors(q)
         V = None if v is None else self.element_vectors(v)
@@ -376,8 +372,9 @@ class ANCF3333:
     def global_jacobians(self, q, v=None):
         """Internal force (n,), element Jacobians (ne, 27, 27) w.r.t. q and v (or None)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3333_numba as nb
             tau = self.damping if v is not None else 0.0
-            f, K, Cd = _nb.global_jacobians(q, q if v is None else v, self._Cs, self._Ps,
+            f, K, Cd = nb.global_jacobians(q, q if v is None else v, self._Cs, self._Ps,
                                             self._S0, tau, self.element_dofs)
             return f, K, (Cd if tau != 0.0 else None)
         X = self.element_vectors(q)

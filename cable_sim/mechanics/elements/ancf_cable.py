@@ -73,13 +73,8 @@ from cable_sim.mechanics.elements._cable_terms import (
     DEFAULT_SCHEME, N_MASS, SCHEMES, _dot, _gauss, _k_jacobian, _s, axial_terms,
     bending_framed, bending_iso, curvature_components, hermite, minimal_rotation, union_rule)
 from cable_sim.mechanics.elements import _ancf_cable_numba_layout as _layout
-from cable_sim.mechanics.elements.base import ForceKernel
+from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
-
-try:
-    from cable_sim.mechanics.elements import _ancf_cable_numba as _nb
-except ImportError:  # numba missing: the numpy path (the tested reference) is used
-    _nb = None
 
 
 # --- the element --------------------------------------------------------------------------
@@ -155,9 +150,10 @@ class ANCFCable:
         self.integration = DEFAULT_SCHEME if integration == "default" else integration
         if self.integration not in SCHEMES:
             raise ValueError(f"unknown integration {integration!r}; one of {sorted(SCHEMES)}")
-        self.kernels = kernels if _nb is not None else "numpy"
-        if self.kernels not in ("numba", "numpy"):
+        if kernels not in ("numba", "numpy"):
             raise ValueError("kernels must be 'numba' or 'numpy'")
+        nb = compiled_kernels("_ancf_cable_numba", kernels)
+        self.kernels = "numba" if nb is not None else "numpy"
 
         # reference width direction at each element's first node, perpendicular to r_x
         tA = self.ref_nodes[self.connectivity[:, 0], 1]
@@ -205,7 +201,7 @@ class ANCFCable:
         self.unit_load = np.einsum("eg,egi->ei", wgt, Nm)
 
         self.kernel = None
-        if _nb is not None:
+        if nb is not None:
             pk = _layout.pack(self._D, self._wA, self._wB, self._g0, self._t0, self._n1,
                           self._n2, self._k0, self.framed)
             self._data = _layout.kernel_arrays(self.element_dofs, pk, self.EA, float(self.C[0]),
@@ -312,8 +308,9 @@ class ANCFCable:
     def global_forces(self, q, v=None):
         """Internal force of the whole mesh, (n,)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf_cable_numba as nb
             tau = self.damping if v is not None else 0.0
-            return _nb.kernel_force(q, q if v is None else v, tau, *self._data)
+            return nb.kernel_force(q, q if v is None else v, tau, *self._data)
         X = self.element_vectors(q)
         V = None if v is None else self.element_vectors(v)
         return self.scatter(self.forces(X, V))
@@ -321,8 +318,9 @@ class ANCFCable:
     def global_jacobians(self, q, v=None):
         """f (n,), K (ne, 12, 12), Cd (ne, 12, 12) or None."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf_cable_numba as nb
             tau = self.damping if v is not None else 0.0
-            f, K, Cd = _nb.kernel_jacobians(q, q if v is None else v, tau, *self._data)
+            f, K, Cd = nb.kernel_jacobians(q, q if v is None else v, tau, *self._data)
             return f, K, (Cd if tau != 0.0 else None)
         X = self.element_vectors(q)
         V = None if v is None else self.element_vectors(v)

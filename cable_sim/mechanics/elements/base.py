@@ -8,6 +8,7 @@ so a new kind is one module beside ``ancf3243.py`` (and its kernels) plus a line
 coordinates of the mesh.
 """
 
+import importlib
 from dataclasses import dataclass
 from typing import Callable, ClassVar, Protocol
 
@@ -17,6 +18,20 @@ import numpy as np
 #: (``r_x`` is a nodal vector); the orientation of its section (``r_y``, ``r_z`` are); all
 #: of its nodal vectors (a full clamp).
 CONSTRAINT_KINDS = ("position", "tangent", "section", "full")
+
+
+def compiled_kernels(module, kernels):
+    """An element kind's numba kernels, ``cable_sim.mechanics.elements.<module>``, when
+    ``kernels`` is "numba" and numba imports; else None (the numpy path, the tested
+    reference, is used).  Imported by the first element built with them rather than with
+    the element's module: numba's import and start-up cost about a second, more than a short
+    run's steps (``solver.kernels = "auto"``)."""
+    if kernels != "numba":
+        return None
+    try:
+        return importlib.import_module(f"{__package__}.{module}")
+    except ImportError:  # numba missing
+        return None
 
 
 @dataclass(frozen=True)
