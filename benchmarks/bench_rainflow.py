@@ -17,6 +17,7 @@ import numpy as np
 import rainflow
 
 from cable_sim.fatigue import StreamingRainflow, count_cycles
+from cable_sim.fatigue import _rainflow_kernels as rf_kernels
 from cable_sim.fatigue import rainflow as rf
 
 
@@ -115,7 +116,8 @@ def main():
 
     print(f"numba kernels: {'yes' if rf.HAVE_NUMBA else 'NO (pure numpy/Python fallback)'}")
     start = time.perf_counter()
-    warm = np.cumsum(np.random.default_rng(2).standard_normal(1000))
+    # long enough to load the compiled kernels (shorter counts run in Python until then)
+    warm = np.cumsum(np.random.default_rng(2).standard_normal(rf_kernels.COMPILE_SAMPLES))
     count_cycles(warm)
     _stream(warm, 100)
     print(f"warm-up (numba compile or cache load): {time.perf_counter() - start:.2f} s, "

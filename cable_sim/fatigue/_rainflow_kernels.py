@@ -2,9 +2,10 @@
 detector and the three-point stack, fed sample by sample for many channels at once.
 
 The plain-Python reference they must equal is in ``rainflow.py``; ``HAVE_NUMBA`` tells
-whether they are compiled (without numba they run as Python, slowly but identically).
-They are compiled (or loaded from numba's cache) at their first call, not at import: numba's
-import and start-up cost about a second, which a run that counts no cycles should not pay.
+whether they can be compiled (without numba they run as Python, slowly but identically).
+They are compiled (or loaded from numba's cache) at their first call, not at import, and a
+count runs them only when it repays loading them (``compiled_for``): a short history is
+counted in Python, to the same cycles.
 """
 
 import functools
@@ -15,22 +16,33 @@ import numpy as np
 #: numba is installed (found without importing it; ``sys.modules["numba"] = None`` hides it)
 HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 
+#: Samples from which a count runs the compiled kernels while they are not loaded yet.
+#: Loading them (numba's import and start-up, three cached kernels) took 0.55 s of CPU in a
+#: fresh process (warm cache; 1.7-4 s wall on a loaded 2-core VM), what the Python kernels
+#: take for about 600 000 samples (1.15 million a second; the batch reference 4 million).
+COMPILE_SAMPLES = 500_000
+
 
 class _LazyKernel:
     """``func`` compiled by numba at its first call; ``py_func`` is the Python function.
 
-    Should numba fail to import after all, the Python function runs (the same counts)."""
+    Without numba (or should it fail to import) the Python function runs: the same counts."""
 
     def __init__(self, func):
         functools.update_wrapper(self, func)
         self.py_func = func
         self._call = None
 
+    @property
+    def loaded(self):
+        """True once the kernel has been called (compiled or loaded from the cache)."""
+        return self._call is not None
+
     def __call__(self, *args):
         if self._call is None:
             try:
                 import numba
-            except ImportError:  # pragma: no cover - a broken numba installation
+            except ImportError:  # numba missing or broken
                 self._call = self.py_func
             else:
                 self._call = numba.njit(cache=True)(self.py_func)
@@ -38,10 +50,14 @@ class _LazyKernel:
 
 
 def _njit(func):
-    """``func`` compiled with numba at its first call when numba is installed; else Python."""
-    if HAVE_NUMBA:
-        return _LazyKernel(func)
-    return func
+    """``func`` as a kernel compiled with numba at its first call (``_LazyKernel``)."""
+    return _LazyKernel(func)
+
+
+def compiled_for(samples):
+    """Whether a count of ``samples`` samples runs the compiled kernels: numba is installed
+    and they are loaded already, or the count repays loading them (``COMPILE_SAMPLES``)."""
+    return HAVE_NUMBA and (_push_kernel.loaded or samples >= COMPILE_SAMPLES)
 
 
 # States of the reversal detector (kernel variable ``phase``).
@@ -236,11 +252,18 @@ def _finish_kernel(closed, fstate, istate, stacks, out, out_ch, n_out):
 
 
 class _CounterState:
-    """Buffers of the kernels for ``n_channels`` channels, grown on demand."""
+    """Buffers of the kernels for ``n_channels`` channels, grown on demand.
 
-    def __init__(self, n_channels, hysteresis, closed, out_capacity=256, stack_capacity=64):
+    ``compiled``: run the compiled kernels (True), the Python ones (False), or choose by the
+    samples pushed so far (None, ``compiled_for``); the state is the same for both.
+    """
+
+    def __init__(self, n_channels, hysteresis, closed, out_capacity=256, stack_capacity=64,
+                 compiled=None):
         self.h = hysteresis
         self.closed = closed
+        self.compiled = compiled
+        self.n_samples = 0
         self.fstate = np.zeros((n_channels, 3))
         self.istate = np.zeros((n_channels, 2), dtype=np.int64)
         self.stacks = np.zeros((n_channels, stack_capacity))
@@ -248,11 +271,17 @@ class _CounterState:
         self.out_ch = np.empty(out_capacity, dtype=np.int64)
         self.n_out = 0
 
+    def _kernel(self, kernel):
+        on = self.compiled if self.compiled is not None else compiled_for(self.n_samples)
+        return kernel if on else kernel.py_func
+
     def push(self, samples):
         """Run the push kernel over ``samples`` (n_samples, n_channels), growing buffers."""
+        self.n_samples += samples.size
+        push = self._kernel(_push_kernel)
         ch, i = 0, 0
         while True:
-            status, ch, i, self.n_out = _push_kernel(
+            status, ch, i, self.n_out = push(
                 samples, self.h, self.closed, self.fstate, self.istate, self.stacks,
                 self.out, self.out_ch, self.n_out, ch, i,
             )
@@ -277,7 +306,7 @@ class _CounterState:
         need = self.n_out + int(self.istate[:, 1].sum()) + 2 * self.istate.shape[0]
         if need > self.out.shape[0]:
             self._grow_out(need)
-        self.n_out = _finish_kernel(
+        self.n_out = self._kernel(_finish_kernel)(
             self.closed, self.fstate, self.istate, self.stacks, self.out, self.out_ch,
             self.n_out,
         )
@@ -287,7 +316,7 @@ class _CounterState:
         need = int(self.istate[:, 1].sum()) + 2 * self.istate.shape[0]
         out = np.empty((need, 3))
         out_ch = np.empty(need, dtype=np.int64)
-        n = _finish_kernel(
+        n = self._kernel(_finish_kernel)(
             self.closed, self.fstate, self.istate, self.stacks, out, out_ch, 0
         )
         return out[:n], out_ch[:n]
@@ -300,7 +329,7 @@ class _CounterState:
 def _count_kernel(x, h, closed):
     """Count a finite 1-D array with the kernels; returns an (n_cycles, 3) array."""
     # Random loading gives about one cycle per three samples; grow if more.
-    state = _CounterState(1, h, closed, out_capacity=x.size // 2 + 64)
+    state = _CounterState(1, h, closed, out_capacity=x.size // 2 + 64, compiled=True)
     state.push(x.reshape(-1, 1))
     state.finish_into_self()
     cycles = state.out

@@ -38,9 +38,10 @@ Speed
 -----
 Counting is a sequential stack algorithm; it runs as a numba kernel (35-50 million
 samples a second on one core, ``benchmarks/bench_rainflow.py``) when numba is
-importable, and otherwise falls back on the pure numpy/Python reference implementation
-in this module (``HAVE_NUMBA`` tells which): the same cycles at about 2 million samples
-a second.
+importable and the history is long enough to repay loading it (``COMPILE_SAMPLES`` in
+``_rainflow_kernels``), and otherwise runs the pure numpy/Python reference implementation
+in this module (``HAVE_NUMBA`` tells whether numba is there): the same cycles at about 2
+million samples a second.
 
 Differences from the ``rainflow`` package (3.2.0), which follows the same section:
 a constant series of three or more samples gives no cycle here (``rainflow`` reports a
@@ -50,7 +51,8 @@ its last sample and gives none).
 
 import numpy as np
 
-from ._rainflow_kernels import _FALLING, _RISING, _UNKNOWN, HAVE_NUMBA, _count_kernel, _njit
+from ._rainflow_kernels import (_FALLING, _RISING, _UNKNOWN, HAVE_NUMBA, _count_kernel, _njit,
+                                compiled_for)
 
 __all__ = [
     "HAVE_NUMBA",
@@ -201,7 +203,8 @@ def find_reversals(series, hysteresis=0.0):
     h = _check_hysteresis(hysteresis)
     idx = _turning_points(x)
     if h > 0.0 and idx.size > 1:
-        idx = idx[_gate_positions(x[idx], h)]
+        gate = _gate_positions if compiled_for(x.size) else _gate_positions.py_func
+        idx = idx[gate(x[idx], h)]
     return x[idx], idx
 
 
@@ -271,7 +274,7 @@ def count_cycles(series, hysteresis=0.0):
     """
     x = _as_series(series)
     h = _check_hysteresis(hysteresis)
-    if HAVE_NUMBA:
+    if compiled_for(x.size):
         return _count_kernel(x, h, False)
     return _count_reversals_reference(find_reversals(x, h)[0])
 
@@ -307,7 +310,7 @@ def count_cycles_closed(series, hysteresis=0.0):
         return np.zeros((0, 3))
     top = int(np.argmax(x))
     closed = np.concatenate((x[top:], x[:top], x[top : top + 1]))
-    if HAVE_NUMBA:
+    if compiled_for(closed.size):
         return _count_kernel(closed, h, True)
     return _count_reversals_reference(find_reversals(closed, h)[0], closed=True)
 

@@ -332,12 +332,15 @@ def test_aggregate_cycles_sums_counts():
 # ---------------------------------------------------------------- numba vs reference
 @pytest.mark.parametrize("hysteresis", [0.0, 0.7])
 @pytest.mark.parametrize("kind", ["noise", "walk", "integers"])
-def test_numba_kernel_equals_reference(kind, hysteresis):
+def test_numba_kernel_equals_reference(kind, hysteresis, monkeypatch):
     """The fused numba kernel equals the numpy reversals + plain-Python 5.4.4 counter.
 
     Reference: ``_count_reversals_reference`` (a literal transcription of the standard's
-    steps on Python lists) on :func:`find_reversals`, open and closed.
+    steps on Python lists) on :func:`find_reversals`, open and closed.  The kernels are
+    made to run on this short series (``COMPILE_SAMPLES``).
     """
+    monkeypatch.setattr(rk, "COMPILE_SAMPLES", 0)
+    assert rk.compiled_for(1) == rf.HAVE_NUMBA
     x = _series(kind, 30_000, 9)
     reference = rf._count_reversals_reference(find_reversals(x, hysteresis)[0])
     np.testing.assert_array_equal(count_cycles(x, hysteresis), reference)
@@ -368,6 +371,23 @@ def test_python_kernel_equals_compiled_kernel():
     np.testing.assert_array_equal(results[0][1], results[1][1])
     py_gate = rf._gate_positions.py_func(x[:, 0], 0.4)
     np.testing.assert_array_equal(rf._gate_positions(x[:, 0], 0.4), py_gate)
+
+
+def test_short_counts_run_in_python_to_the_same_cycles(monkeypatch):
+    """Below ``COMPILE_SAMPLES`` the counters run the Python kernels (loading numba's costs
+    more than counting a short history); from it on the compiled ones.  Reference: the same
+    counts with the kernels forced either way, and ``count_cycles`` against streaming."""
+    x = _series("walk", 2_000, 3)
+    monkeypatch.setattr(rk._push_kernel, "_call", None)       # as in a fresh process
+    assert not rk.compiled_for(x.size) and not rk.compiled_for(rk.COMPILE_SAMPLES - 1)
+    assert rk.compiled_for(rk.COMPILE_SAMPLES) == rf.HAVE_NUMBA
+    short = count_cycles(x, 0.3)
+    s = StreamingRainflow(hysteresis=0.3)
+    s.push(x[:700])
+    s.push(x[700:])
+    assert not rk._push_kernel.loaded                          # nothing compiled or loaded
+    np.testing.assert_array_equal(s.cycles(), short)
+    np.testing.assert_array_equal(rk._count_kernel(x, 0.3, False), short)   # compiled
 
 
 def test_fallback_without_numba():
