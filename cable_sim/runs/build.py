@@ -26,6 +26,7 @@ from cable_sim.mechanics.robot_model import RobotParts
 from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
                                             validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
+from cable_sim.runs.kernel_choice import choose_kernels
 from cable_sim.scene import SceneError
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
 
@@ -52,8 +53,10 @@ class Simulation:
         return q[self.tip_index: self.tip_index + 3].copy()
 
 
-def make_cable(scene):
-    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections."""
+def make_cable(scene, kernels=None):
+    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections, with
+    ``kernels`` ("numba" or "numpy"; None: ``solver.kernels``, "auto" resolved without a
+    trajectory)."""
     c = scene.cable
     chains = [ChainShape(c.length, c.elements, c.origin, c.axis, c.width_direction,
                          c.curvature)]
@@ -61,7 +64,7 @@ def make_cable(scene):
                           d.curvature) for d in scene.cables]
     return Cable(chains, c.element, scene.section_spec,
                  Material(c.youngs_modulus, c.shear_modulus, c.density), damping=c.damping,
-                 kernels=scene.solver.kernels, integration=c.integration)
+                 kernels=kernels or choose_kernels(scene), integration=c.integration)
 
 
 def clamp_frame(scene, pivot):
@@ -171,14 +174,15 @@ def build(scene, trajectory_samples=None, trajectory=None):
 
 
 def _build(scene, samples, traj):
-    cable = make_cable(scene)
-    g = np.asarray(scene.scene.gravity, float)
     robot = make_robot(scene)
+    if robot is not None and traj is None:
+        traj = make_trajectory(scene, robot, samples)
+    # the trajectory first: a robot scene's run length, which chooses the kernels
+    cable = make_cable(scene, choose_kernels(scene, traj))
+    g = np.asarray(scene.scene.gravity, float)
     parts = None
     q_parts, v_parts, bodies = [], [], []
     if robot is not None:
-        if traj is None:
-            traj = make_trajectory(scene, robot, samples)
         try:
             parts = RobotParts(robot, traj, g, scene.robot.mode, cable.n)
         except RobotError as exc:

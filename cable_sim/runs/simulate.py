@@ -105,7 +105,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "warnings": strain_warnings(guard.peak),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
-                   "linear": "sparse" if md.sparse else "dense"},
+                   "linear": "sparse" if md.sparse else "dense",
+                   "kernels": sim.cable.element.kernels},
     }
     return summary, sim, state
 

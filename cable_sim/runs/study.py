@@ -130,8 +130,11 @@ def run_study(scene, quantity=None, levels=3, progress=False, elements=None):
     total = sum(rung_cost(scene, k, v) for _, ladder in plan.values() for k, v in ladder)
     bar = Progress(total, "runs of the scene's cost", "study", enabled=bool(progress))
     done = 0.0
+    # "auto" kernels may pick either for a rung: both are loaded here
+    kinds = ("numba", "numpy") if scene.solver.kernels == "auto" else (scene.solver.kernels,)
     for changes, _ in plan.values():
-        run_job(variant(scene, {**changes, **warm}), life=False)
+        for kernels in kinds:
+            run_job(variant(scene, {**changes, **warm, "solver.kernels": kernels}), life=False)
     rows = {}
     for name, (changes, ladder) in plan.items():
         sc0 = variant(scene, changes) if changes else scene

@@ -166,7 +166,11 @@ class SolverSpec:
     newton: str = key("str", "modified", "Jacobian reuse", ("modified", "full"))
     linear: str = key("str", "auto", "dense or sparse linear algebra",
                       ("auto", "dense", "sparse"))
-    kernels: str = key("str", "numba", "element kernels", ("numba", "numpy"))
+    kernels: str = key("str", "auto", "element and Newton kernels: numba (compiled), numpy, "
+                       "or auto: numba when the run's steps repay loading them (about 0.4 s "
+                       "of CPU, against 0.5 ms + 10 us x elements saved a step; "
+                       "cable_sim/runs/kernel_choice.py), numpy otherwise",
+                       ("auto", "numba", "numpy"))
     error_estimate: str = key("str", "auto", "companion runs for the error estimate (auto: "
                               "both for dynamic scenes, mesh_doubling for static ones)",
                               ("auto", "both", "step_doubling", "mesh_doubling", "none"))
