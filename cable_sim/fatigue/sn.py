@@ -16,7 +16,6 @@ curves always take the fully reversed equivalent stress *amplitude* (see
 """
 
 import numpy as np
-from scipy.special import expit
 
 __all__ = ["BasquinCurve", "StrainLifeCurve"]
 
@@ -155,6 +154,7 @@ def _solve_reversals(target, A, p, B, q):
     x : ndarray
         ``inf`` where ``target == 0``; 0 where ``target == inf`` or ``A = B = 0``.
     """
+    from scipy.special import expit   # only here: scipy.special costs 30-70 ms to import
     t, A, B = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (target, A, B)))
     x = np.zeros(t.shape)
     x[t == 0] = np.inf
