@@ -27,7 +27,7 @@ from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve
                                             validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
 from cable_sim.runs.kernel_choice import choose_kernels
-from cable_sim.scene import SceneError
+from cable_sim.scene import SceneError, variant
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
 
 
@@ -140,6 +140,21 @@ def make_trajectory(scene, robot, samples=None):
     traj = Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
                       resolve_interpolation(tr.interpolation, t), tr.repeat, source=where)
     return traj
+
+
+def with_kernels(scene, trajectory_samples=None, repeats=1):
+    """``scene`` with ``solver.kernels = "auto"`` resolved (``kernel_choice``) for ``repeats``
+    runs of its cost, so that its variants (a study's rungs) run the same kernels.  Left
+    "auto" when its trajectory fails to build (``build`` then says why)."""
+    if scene.solver.kernels != "auto":
+        return scene
+    traj = None
+    if scene.dynamic and scene.scene.duration <= 0 and scene.has_robot:
+        try:
+            traj = make_trajectory(scene, make_robot(scene), trajectory_samples)
+        except ValueError:
+            return scene
+    return variant(scene, {"solver.kernels": choose_kernels(scene, traj, repeats)})
 
 
 def _check_magnitudes(t, P, repeat, where):

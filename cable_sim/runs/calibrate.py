@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from cable_sim.io.progress import Progress
+from cable_sim.runs.kernel_choice import choose_kernels
 from cable_sim.runs.simulate import simulate
 from cable_sim.scene import SECTIONS, SceneError, variant
 from cable_sim.solvers.errors import SolverError
@@ -101,6 +102,10 @@ def calibrate(scene, meas, keys, bounds=None, max_sims=400, progress=False):
     hi = np.array([math.log(b[1]) if bounds and k in bounds else x + math.log(100.0)
                    for k, x, b in zip(keys, x0, [bounds.get(k) if bounds else None for k in keys])])
     scale = max(float(np.sqrt(np.mean(meas.values**2))), 1e-12)
+    # one choice of "auto" kernels for every trial: at least the start and a finite-difference
+    # Jacobian, len(keys) + 1 simulations of the measured duration
+    trial = variant(scene, {"scene.duration": float(meas.t[-1]), "solver.error_estimate": "none"})
+    scene = variant(scene, {"solver.kernels": choose_kernels(trial, repeats=len(keys) + 1)})
     count = {"n": 0}
     best = {"cost": np.inf, "x": x0.copy()}
     prog = Progress(max_sims, "simulations (budget)", "calibrate", enabled=progress)

@@ -7,6 +7,10 @@ picks numba when the steps' saving is expected to exceed that load::
     steps * (STEP_SAVING_S + ELEMENT_SAVING_S * elements) > LOAD_S
 
 with ``steps = INSTALL_STEPS + duration / dt`` (``INSTALL_STEPS`` alone for a static scene).
+Each run chooses for itself, the error estimate's companion runs too (so a run gives the same
+numbers whoever starts it: the command line, a batch worker, a test); calibration and
+studies, whose runs are compared with each other, choose once for all of them
+(``repeats``, ``build.with_kernels``).
 
 Figures (``benchmarks/bench_kernels.py``, three runs of it: CPU seconds, each a median of
 3, warm numba cache; a shared 2-core VM where wall time ran about 2.4 times CPU time for
@@ -59,12 +63,13 @@ def run_steps(scene, trajectory=None):
     return INSTALL_STEPS + duration / scene.solver.dt
 
 
-def choose_kernels(scene, trajectory=None):
+def choose_kernels(scene, trajectory=None, repeats=1):
     """``"numba"`` or ``"numpy"``: ``solver.kernels``, with ``"auto"`` resolved by the rule
-    of the module docstring (``trajectory``: the run's, for a robot scene's duration)."""
+    of the module docstring for ``repeats`` runs of the scene (``trajectory``: the run's,
+    for a robot scene's duration)."""
     kernels = scene.solver.kernels
     if kernels != "auto":
         return kernels
     elements = scene.cable.elements + sum(c.elements for c in scene.cables)
-    saving = run_steps(scene, trajectory) * (STEP_SAVING_S + ELEMENT_SAVING_S * elements)
+    saving = repeats * run_steps(scene, trajectory) * (STEP_SAVING_S + ELEMENT_SAVING_S * elements)
     return "numba" if saving > LOAD_S else "numpy"

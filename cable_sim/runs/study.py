@@ -24,6 +24,7 @@ import numpy as np
 
 from cable_sim.mechanics.elements.registry import ELEMENT_KINDS
 from cable_sim.io.progress import Progress
+from cable_sim.runs.build import with_kernels
 from cable_sim.runs.job import run_job
 from cable_sim.scene import SceneError, variant
 
@@ -128,13 +129,13 @@ def run_study(scene, quantity=None, levels=3, progress=False, elements=None):
         warm.update({"scene.duration": 10 * scene.solver.dt, "trajectory.repeat": 1})
     plan = ladders(scene, levels, elements)
     total = sum(rung_cost(scene, k, v) for _, ladder in plan.values() for k, v in ladder)
+    # one choice of "auto" kernels for every rung (their times are compared): for the whole
+    # study, ``total`` runs of the scene's cost
+    scene = with_kernels(scene, repeats=total)
     bar = Progress(total, "runs of the scene's cost", "study", enabled=bool(progress))
     done = 0.0
-    # "auto" kernels may pick either for a rung: both are loaded here
-    kinds = ("numba", "numpy") if scene.solver.kernels == "auto" else (scene.solver.kernels,)
     for changes, _ in plan.values():
-        for kernels in kinds:
-            run_job(variant(scene, {**changes, **warm, "solver.kernels": kernels}), life=False)
+        run_job(variant(scene, {**changes, **warm}), life=False)
     rows = {}
     for name, (changes, ladder) in plan.items():
         sc0 = variant(scene, changes) if changes else scene
