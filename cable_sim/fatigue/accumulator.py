@@ -6,6 +6,8 @@ whenever the damage is asked for (ASTM E1049-85's end-of-record rule), so the da
 time equals the batch count of the history so far.
 """
 
+import copy
+
 import numpy as np
 
 from .damage import cycle_damage
@@ -13,6 +15,10 @@ from .sn import StrainLifeCurve
 from .streaming import StreamingRainflow
 
 __all__ = ["DamageAccumulator"]
+
+
+def _finite(by_method):
+    return all(np.all(np.isfinite(v)) for v in by_method.values())
 
 
 class DamageAccumulator:
@@ -40,15 +46,43 @@ class DamageAccumulator:
         self._banked = {m: np.zeros(self.n_channels) for m in self.methods}
 
     def push(self, samples):
-        """Add samples, shape (n, n_channels) or (n_channels,); closed cycles are banked."""
-        self._counter.push(samples)
-        self._bank(self._counter.pop_counted())
+        """Add samples, shape (n, n_channels) or (n_channels,); closed cycles are banked.
 
-    def _bank(self, cycles):
+        A push is all or nothing: samples whose damage would not be finite (a stress
+        beyond the curve's or a mean-stress correction's range) are refused like
+        non-finite ones, and the accumulator is left as it was.
+
+        Raises
+        ------
+        ValueError
+            For a non-finite sample, or a non-finite damage of the cycles closed or left
+            open by the samples.
+        """
+        before = copy.deepcopy(self._counter)
+        try:
+            self._counter.push(samples)
+            add = self._increments(self._counter.pop_counted())
+            if not (_finite(add) and _finite(self._increments(self._counter.cycles()))):
+                raise ValueError("damage of these samples' cycles is not finite (stress "
+                                 "beyond the life curve's range); samples refused")
+        except ValueError:
+            self._counter = before
+            raise
+        for m in self.methods:
+            self._banked[m] += add[m]
+
+    def _increments(self, cycles):
+        add = {m: np.zeros(self.n_channels) for m in self.methods}
         for j, cyc in enumerate(cycles):
             if len(cyc):
                 for m in self.methods:
-                    self._banked[m][j] += cycle_damage(cyc, self.curve, m, **self._mat).sum()
+                    add[m][j] = cycle_damage(cyc, self.curve, m, **self._mat).sum()
+        return add
+
+    def _bank(self, cycles):
+        add = self._increments(cycles)
+        for m in self.methods:
+            self._banked[m] += add[m]
 
     def damage(self):
         """Damage so far per method, shape (n_channels,): banked cycles plus the open
@@ -59,6 +93,32 @@ class DamageAccumulator:
                 for m in self.methods:
                     out[m][j] += cycle_damage(cyc, self.curve, m, **self._mat).sum()
         return out
+
+    def get_state(self):
+        """Banked damage per method and the counter's state, as plain data."""
+        return {"methods": list(self.methods),
+                "banked": {m: v.tolist() for m, v in self._banked.items()},
+                "counter": self._counter.get_state()}
+
+    def set_state(self, data):
+        """Go on from :meth:`get_state` data (ValueError if it does not fit)."""
+        if list(data["methods"]) != list(self.methods):
+            raise ValueError(f"state has methods {data['methods']}, this accumulator "
+                             f"{list(self.methods)}")
+        banked = {m: np.asarray(data["banked"][m], float) for m in self.methods}
+        if any(v.shape != (self.n_channels,) or not np.all(np.isfinite(v)) or np.any(v < 0)
+               for v in banked.values()):
+            raise ValueError(f"state's banked damage is not {self.n_channels} finite "
+                             "non-negative values per method")
+        counter = StreamingRainflow.from_state(data["counter"])
+        if counter.n_channels != self.n_channels or counter.hysteresis != self.hysteresis:
+            raise ValueError("state's counter has other channels or hysteresis")
+        self._banked, self._counter = banked, counter
+
+    def reset(self):
+        """Forget all damage and the residue."""
+        self._counter = StreamingRainflow(self.n_channels, self.hysteresis)
+        self._banked = {m: np.zeros(self.n_channels) for m in self.methods}
 
     def close_residue(self):
         """Bank the open residue as half cycles and start counting afresh (the history

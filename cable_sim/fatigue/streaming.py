@@ -124,3 +124,43 @@ class StreamingRainflow:
             result = [done[done_ch == j] for j in range(self.n_channels)]
         self._state.n_out = 0
         return result
+
+    def get_state(self):
+        """The counter's state as plain data (lists and numbers), for a state file.
+
+        Holds the detector state and the unpaired reversals of every channel; cycles
+        counted but not popped are included. :meth:`from_state` rebuilds a counter that
+        goes on exactly as this one would.
+        """
+        st = self._state
+        depth = int(st.istate[:, 1].max(initial=0))
+        return {"n_channels": self.n_channels, "hysteresis": self.hysteresis,
+                "n_samples": int(self.n_samples), "fstate": st.fstate.tolist(),
+                "istate": st.istate.tolist(), "stacks": st.stacks[:, :depth].tolist(),
+                "counted": st.out[: st.n_out].tolist(),
+                "counted_channels": st.out_ch[: st.n_out].tolist()}
+
+    @classmethod
+    def from_state(cls, data):
+        """A counter from :meth:`get_state` data (ValueError if it is inconsistent)."""
+        counter = cls(data["n_channels"], data["hysteresis"])
+        st = counter._state
+        n = counter.n_channels or 1
+        fstate = np.asarray(data["fstate"], float).reshape(n, 3)
+        istate = np.asarray(data["istate"], np.int64).reshape(n, 2)
+        stacks = np.asarray(data["stacks"], float).reshape(n, -1)
+        if (not np.all(np.isfinite(fstate)) or not np.all(np.isfinite(stacks))
+                or np.any(istate[:, 1] > stacks.shape[1]) or np.any(istate < 0)):
+            raise ValueError("rainflow counter state is inconsistent or not finite")
+        cap = max(64, stacks.shape[1] * 2)
+        st.stacks = np.zeros((n, cap))
+        st.stacks[:, : stacks.shape[1]] = stacks
+        st.fstate[:], st.istate[:] = fstate, istate
+        counted = np.asarray(data.get("counted", []), float).reshape(-1, 3)
+        if len(counted):
+            st._grow_out(max(256, 2 * len(counted)))
+            st.out[: len(counted)] = counted
+            st.out_ch[: len(counted)] = np.asarray(data["counted_channels"], np.int64)
+            st.n_out = len(counted)
+        counter.n_samples = int(data["n_samples"])
+        return counter
