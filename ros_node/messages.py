@@ -1,8 +1,8 @@
-"""The cable-sim node's ROS messages, built from plain numbers (no rclpy, nothing spins).
+"""The cable-sim node's plain messages, built from numbers (no rclpy, nothing spins).
 
-Every function here turns :class:`cable_sim.runs.live.LiveSimulation` outputs (numpy arrays,
-the ``report()`` dict, ``health`` counters) into message objects, or a received message
-into plain numbers, so the tests check labels, sizes and colours without a ROS graph.
+Per-point arrays, the strain colour map, times, and a planned trajectory's samples; the
+markers and clouds are in :mod:`ros_node.outputs`, the diagnostics in
+:mod:`ros_node.diagnostics`. The tests check labels, sizes and colours without a ROS graph.
 
 Per-point arrays are ``std_msgs/msg/Float64MultiArray``: a standard type that every ROS tool
 (``ros2 topic echo``, rqt_plot, PlotJuggler, Foxglove, rosbags) reads without our message
@@ -17,32 +17,17 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point
 from std_msgs.msg import ColorRGBA, Float64MultiArray, MultiArrayDimension
-from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = [
-    "FATIGUE_STATUS",
-    "LOOKAHEAD_STATUS",
-    "SOLVER_STATUS",
-    "cable_markers",
-    "diagnostic_array",
-    "fatigue_status",
-    "lookahead_status",
     "point_array",
     "point_names",
-    "solver_status",
     "stamp_seconds",
     "strain_colors",
     "time_msg",
     "trajectory_samples",
 ]
 
-FATIGUE_STATUS = "cable_sim: fatigue"
-SOLVER_STATUS = "cable_sim: solver"
-LOOKAHEAD_STATUS = "cable_sim: planned trajectory"
-HARDWARE_ID = "cable_sim"
 _NS = 1_000_000_000
 
 
@@ -146,215 +131,6 @@ def strain_colors(values: Sequence[float] | np.ndarray, scale: float) -> list[Co
         else:
             colors.append(ColorRGBA(r=1.0 + u, g=1.0 + u, b=1.0, a=1.0))
     return colors
-
-
-def _points(xyz: np.ndarray) -> list[Point]:
-    return [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in np.asarray(xyz, float)]
-
-
-def cable_markers(stamp: Time, shape: np.ndarray, shape_strain: np.ndarray,
-                  poi_xyz: np.ndarray | None, poi_strain: np.ndarray | None, scale: float,
-                  width: float, frame_id: str = "world") -> MarkerArray:
-    """The cable as a coloured line strip and the points of interest as spheres.
-
-    Parameters
-    ----------
-    stamp : builtin_interfaces.msg.Time
-        Header stamp (the simulation time the shape belongs to).
-    shape : ndarray, shape (k, 3)
-        Centre-line points, world frame, m.
-    shape_strain : ndarray, shape (k,)
-        Strain that colours each centre-line point (see :func:`strain_colors`).
-    poi_xyz : ndarray, shape (P, 3), or None
-        Points of interest, world frame, m; None leaves the spheres out.
-    poi_strain : ndarray, shape (P,), or None
-        Their strains.
-    scale : float
-        Colour scale (> 0), the same for both markers.
-    width : float
-        Line width, m (the sphere diameter is 0.6 times it).
-    frame_id : str, optional
-        Frame of the coordinates.
-
-    Returns
-    -------
-    visualization_msgs.msg.MarkerArray
-        A ``LINE_STRIP`` (ns ``"cable"``, id 0) and, with ``poi_xyz``, a ``SPHERE_LIST``
-        (ns ``"poi"``, id 0); both ``ADD``, identity pose, per-point colours.
-    """
-    shape = np.asarray(shape, float)
-    if len(shape_strain) != len(shape):
-        raise ValueError(f"{len(shape_strain)} strains for {len(shape)} centre-line points")
-    line = Marker(ns="cable", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
-    line.header.stamp = stamp
-    line.header.frame_id = frame_id
-    line.pose.orientation.w = 1.0
-    line.scale.x = float(width)
-    line.color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
-    line.points = _points(shape)
-    line.colors = strain_colors(shape_strain, scale)
-    markers = [line]
-    if poi_xyz is not None:
-        poi = Marker(ns="poi", id=0, type=Marker.SPHERE_LIST, action=Marker.ADD)
-        poi.header.stamp = stamp
-        poi.header.frame_id = frame_id
-        poi.pose.orientation.w = 1.0
-        d = 0.6 * float(width)
-        poi.scale.x = poi.scale.y = poi.scale.z = d
-        poi.color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
-        poi.points = _points(poi_xyz)
-        poi.colors = strain_colors(poi_strain, scale)
-        markers.append(poi)
-    return MarkerArray(markers=markers)
-
-
-# --------------------------------------------------------------------------
-# diagnostics
-# --------------------------------------------------------------------------
-
-
-def _kv(key: str, value: object) -> KeyValue:
-    if isinstance(value, float):
-        text = repr(value) if math.isfinite(value) else str(value)
-    else:
-        text = str(value)
-    return KeyValue(key=key, value=text)
-
-
-def fatigue_status(report: Mapping | None) -> DiagnosticStatus:
-    """``cable_sim: fatigue``: predicted life and the critical point so far.
-
-    Parameters
-    ----------
-    report : Mapping or None
-        ``LiveSimulation.report()`` (plus ``operating_time_s``); None before the first
-        joint sample (level STALE).
-
-    Returns
-    -------
-    diagnostic_msgs.msg.DiagnosticStatus
-        Values ``predicted_life_s``, ``predicted_life_h``, ``critical_point``, ``method``,
-        ``damage`` (critical point, first method) and ``operating_time_s``.
-    """
-    st = DiagnosticStatus(name=FATIGUE_STATUS, hardware_id=HARDWARE_ID)
-    if report is None:
-        st.level = DiagnosticStatus.STALE
-        st.message = "waiting for joint_states"
-        return st
-    m, crit = report["method"], report["critical_point"]
-    j = list(report["point_names"]).index(crit)
-    life_s = float(report["predicted_life_s"])
-    st.level = DiagnosticStatus.OK
-    st.message = (f"critical point {crit}: predicted life {life_s / 3600:.4g} h ({m})"
-                  if math.isfinite(life_s) else f"no damage yet ({m})")
-    st.values = [
-        _kv("predicted_life_s", life_s),
-        _kv("predicted_life_h", life_s / 3600.0),
-        _kv("critical_point", crit),
-        _kv("method", m),
-        _kv("damage", float(report["damage"][m][j])),
-        _kv("operating_time_s", float(report.get("operating_time_s", float("nan")))),
-    ]
-    return st
-
-
-def solver_status(rejected: Mapping[str, int], restarts: int, steps: int,
-                  realtime_factor: float, last_error: str,
-                  previous: tuple[Mapping[str, int], int] | None = None,
-                  extra: Mapping[str, object] | None = None) -> DiagnosticStatus:
-    """``cable_sim: solver``: real-time factor, steps, restarts and rejected samples.
-
-    Parameters
-    ----------
-    rejected : Mapping of str to int
-        ``LiveSimulation.health.rejected`` (counters since start).
-    restarts, steps : int
-        ``health.restarts``, ``health.steps``.
-    realtime_factor : float
-        Simulated seconds per wall second of stepping.
-    last_error : str
-        The last reason a sample was rejected or the cable restarted.
-    previous : tuple (rejected, restarts), optional
-        The counters at the previous report; the level is WARN when any counter grew since
-        then (OK otherwise, and when None only if all are zero).
-    extra : Mapping, optional
-        More values (e.g. the node's backlog), appended in order.
-
-    Returns
-    -------
-    diagnostic_msgs.msg.DiagnosticStatus
-        Values ``realtime_factor``, ``steps``, ``restarts``, ``rejected_<kind>`` for every
-        counter, ``last_error``, then ``extra``.
-    """
-    prev_rej, prev_restarts = previous if previous is not None else ({}, 0)
-    grown = {k: n - prev_rej.get(k, 0) for k, n in rejected.items() if n > prev_rej.get(k, 0)}
-    restarted = restarts - prev_restarts
-    st = DiagnosticStatus(name=SOLVER_STATUS, hardware_id=HARDWARE_ID)
-    if grown or restarted > 0:
-        st.level = DiagnosticStatus.WARN
-        parts = [f"{k} {n}" for k, n in grown.items()]
-        if restarted > 0:
-            parts.append(f"restarts {restarted}")
-        st.message = f"since the last report: {', '.join(parts)}; last error: {last_error}"
-    else:
-        st.level = DiagnosticStatus.OK
-        st.message = "ok"
-    st.values = [_kv("realtime_factor", float(realtime_factor)), _kv("steps", int(steps)),
-                 _kv("restarts", int(restarts))]
-    st.values += [_kv(f"rejected_{k}", int(n)) for k, n in rejected.items()]
-    st.values.append(_kv("last_error", last_error))
-    st.values += [_kv(k, v) for k, v in (extra or {}).items()]
-    return st
-
-
-def lookahead_status(state: str, result: Mapping | None = None,
-                     error: str = "") -> DiagnosticStatus:
-    """``cable_sim: planned trajectory``: the look-ahead life of the last joint_trajectory.
-
-    Parameters
-    ----------
-    state : {"idle", "running", "done", "failed"}
-        Where the look-ahead is.
-    result : Mapping, optional
-        The last finished job: ``points``, ``life_repeats`` (point -> method -> repeats),
-        ``method``, ``critical_point``, ``cycle_time_s``.
-    error : str, optional
-        Why the last job failed (level ERROR).
-
-    Returns
-    -------
-    diagnostic_msgs.msg.DiagnosticStatus
-        Values ``state``, then with a result ``critical_point``, ``method``,
-        ``cycle_time_s``, ``predicted_life_repeats`` and ``life_repeats_<point>``.
-    """
-    st = DiagnosticStatus(name=LOOKAHEAD_STATUS, hardware_id=HARDWARE_ID)
-    st.values = [_kv("state", state)]
-    if state == "failed":
-        st.level = DiagnosticStatus.ERROR
-        st.message = f"last joint_trajectory rejected: {error}"
-    else:
-        st.level = DiagnosticStatus.OK
-        st.message = {"idle": "no joint_trajectory received", "running": "computing"}.get(
-            state, "done")
-    if result is not None:
-        m, crit = result["method"], result["critical_point"]
-        life = result["life_repeats"]
-        if state != "failed":
-            st.message = (f"critical point {crit}: {life[crit][m]:.4g} repeats of "
-                          f"{result['cycle_time_s']:g} s ({m})"
-                          + (" (computing a newer one)" if state == "running" else ""))
-        st.values += [_kv("critical_point", crit), _kv("method", m),
-                      _kv("cycle_time_s", float(result["cycle_time_s"])),
-                      _kv("predicted_life_repeats", float(life[crit][m]))]
-        st.values += [_kv(f"life_repeats_{p}", float(life[p][m])) for p in result["points"]]
-    return st
-
-
-def diagnostic_array(stamp: Time, statuses: Sequence[DiagnosticStatus]) -> DiagnosticArray:
-    """A ``diagnostic_msgs/DiagnosticArray`` of the given statuses."""
-    msg = DiagnosticArray(status=list(statuses))
-    msg.header.stamp = stamp
-    return msg
 
 
 # --------------------------------------------------------------------------

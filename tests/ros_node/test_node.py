@@ -80,33 +80,85 @@ def test_strain_colors_are_blue_white_red_and_symmetric():
         strain_colors([0.0], 0.0)
 
 
-def test_cable_markers_line_strip_and_spheres():
-    """Reference: visualization_msgs/Marker.msg (LINE_STRIP uses scale.x as width, one colour
-    per point; SPHERE_LIST scale is the diameter)."""
+def _snapshot():
+    shape = np.column_stack([np.linspace(0, 0.3, 25), np.zeros(25), np.full(25, 0.55)])
+    return {"shape": shape, "shape_strain": np.linspace(-1e-3, 1e-3, 25),
+            "shape_stress": np.linspace(-4e5, 4e5, 25), "poi_xyz": shape[[0, 12]],
+            "links": np.array([[[0, 0, 0], [0, 0, 0.5]], [[0, 0, 0.5], [0, 0, 0.5]]]),
+            "link_names": ["base", "stub"], "point_names": ["a", "b"]}
+
+
+def test_scene_markers_by_namespace_with_the_input_stamp():
+    """Reference: visualization_msgs/Marker.msg (LINE_STRIP and LINE_LIST use scale.x as the
+    width, SPHERE_LIST scale is the diameter, one colour per point); the namespaces of the
+    README's node section; the stamp copied as integers."""
     from visualization_msgs.msg import Marker
 
-    from ros_node.messages import cable_markers, time_msg
+    from ros_node.outputs import header, scene_markers
 
-    shape = np.column_stack([np.linspace(0, 0.3, 25), np.zeros(25), np.full(25, 0.55)])
-    strain = np.linspace(-1e-3, 1e-3, 25)
-    msg = cable_markers(time_msg(5.25), shape, strain, shape[[0, 12]], [1e-3, -1e-3],
-                        1e-3, 0.02)
-    line, poi = msg.markers
-    assert (line.ns, line.id, line.type, line.action) == ("cable", 0, Marker.LINE_STRIP,
-                                                          Marker.ADD)
-    assert line.header.frame_id == "world"
-    assert (line.header.stamp.sec, line.header.stamp.nanosec) == (5, 250_000_000)
+    hdr = header(1_797_000_000, 123_456_789, "base_link")
+    msg = scene_markers(hdr, _snapshot(), np.array([1e-3, -1e-3]), 1e-3, 0.02, 1)
+    by_ns = {m.ns: m for m in msg.markers}
+    assert sorted(by_ns) == ["cable", "critical", "points", "robot"]  # the stub draws nothing
+    for m in msg.markers:
+        assert (m.header.stamp.sec, m.header.stamp.nanosec) == (1_797_000_000, 123_456_789)
+        assert m.header.frame_id == "base_link" and m.action == Marker.ADD
+    line, pts, text, robot = by_ns["cable"], by_ns["points"], by_ns["critical"], by_ns["robot"]
+    assert line.type == Marker.LINE_STRIP and line.scale.x == pytest.approx(0.02)
     assert len(line.points) == len(line.colors) == 25
-    assert [line.points[24].x, line.points[24].z] == pytest.approx([0.3, 0.55])
     assert (line.colors[0].b, line.colors[0].r) == (1.0, 0.0)  # compressed end: blue
     assert (line.colors[24].r, line.colors[24].b) == (1.0, 0.0)  # stretched end: red
-    assert line.scale.x == pytest.approx(0.02) and line.pose.orientation.w == 1.0
-    assert (poi.ns, poi.type, len(poi.points), len(poi.colors)) == ("poi", Marker.SPHERE_LIST,
-                                                                     2, 2)
-    assert poi.scale.x == poi.scale.y == poi.scale.z > 0
-    assert len(cable_markers(time_msg(0.0), shape, strain, None, None, 1.0, 0.02).markers) == 1
-    with pytest.raises(ValueError):
-        cable_markers(time_msg(0.0), shape, strain[:3], None, None, 1.0, 0.02)
+    assert pts.type == Marker.SPHERE_LIST and len(pts.points) == len(pts.colors) == 2
+    assert text.type == Marker.TEXT_VIEW_FACING and text.text == "b"
+    assert robot.type == Marker.LINE_LIST and robot.id == 0 and len(robot.points) == 2
+    assert robot.points[1].z == pytest.approx(0.5)
+
+
+def test_point_clouds_hold_every_field():
+    """Reference: sensor_msgs/PointCloud2 and PointField (offsets, datatypes, point_step),
+    read back with numpy as RViz and Foxglove read it."""
+    from sensor_msgs.msg import PointField
+
+    from ros_node.outputs import cloud, header
+
+    xyz = np.arange(12.0).reshape(4, 3)
+    damage = np.array([1e-9, 2e-30, 0.0, 5.0])
+    msg = cloud(header(3, 4, "world"), xyz, [("strain", np.ones(4) * 1e-3, np.float32),
+                                              ("damage", damage, np.float64)])
+    assert (msg.height, msg.width, msg.is_bigendian) == (1, 4, False)
+    fields = {f.name: f for f in msg.fields}
+    assert [f.name for f in msg.fields] == ["x", "y", "z", "strain", "damage"]
+    assert fields["damage"].datatype == PointField.FLOAT64
+    assert fields["x"].datatype == PointField.FLOAT32 and msg.point_step == 24
+    dt = np.dtype({"names": [f.name for f in msg.fields],
+                   "formats": ["<f4" if f.datatype == PointField.FLOAT32 else "<f8"
+                               for f in msg.fields],
+                   "offsets": [f.offset for f in msg.fields], "itemsize": msg.point_step})
+    rec = np.frombuffer(bytes(msg.data), dt)
+    np.testing.assert_array_equal(rec["z"], xyz[:, 2])
+    np.testing.assert_array_equal(rec["damage"], damage)
+
+
+def test_joint_state_parser_equals_rclpy():
+    """Reference: rclpy.serialization.deserialize_message of the same bytes."""
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    from ros_node.bag import serialize_cdr
+    from ros_node.inputs import parse_joint_state
+
+    for names, pos, frame in ((["joint_1"], [0.25], ""),
+                              (["a", "bb", "ccc"], [1.0, -2.5, 3e300], "base"), ([], [], "x")):
+        msg = JointState(name=names, position=pos, velocity=[0.0] * len(pos))
+        msg.header.frame_id = frame
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 1_797_000_001, 999_999_999
+        data = serialize_cdr(msg)
+        got = parse_joint_state(data)
+        ref = deserialize_message(data, JointState)
+        assert (got.sec, got.nanosec) == (ref.header.stamp.sec, ref.header.stamp.nanosec)
+        assert got.names == list(ref.name)
+        np.testing.assert_array_equal(got.positions, np.array(ref.position))
+    assert parse_joint_state(serialize_cdr(JointState())).stamped is False
 
 
 def _values(status):
@@ -114,40 +166,46 @@ def _values(status):
 
 
 def test_solver_status_warns_only_for_news_since_the_last_report():
-    """Reference: diagnostic_msgs/DiagnosticStatus levels; the brief: WARN if anything was
-    rejected or restarted since the last report."""
+    """Reference: diagnostic_msgs/DiagnosticStatus levels; WARN if a counter grew since the
+    last report."""
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    from ros_node.messages import SOLVER_STATUS, solver_status
+    from ros_node.diagnostics import SOLVER_STATUS, solver_status
 
-    rej = {"nan": 2, "gap": 0}
-    first = solver_status(rej, 0, 100, 0.9, "non-finite position", None, {"lag_s": 0.1})
+    counts = {"rejected_nan": 2, "restarts_gap": 0}
+    first = solver_status(counts, None, "non-finite position", {"lag_s": 0.1})
     assert (first.name, first.level) == (SOLVER_STATUS, DiagnosticStatus.WARN)
-    assert "nan 2" in first.message
-    assert _values(first) == {"realtime_factor": "0.9", "steps": "100", "restarts": "0",
-                              "rejected_nan": "2", "rejected_gap": "0",
+    assert "rejected_nan 2" in first.message
+    assert _values(first) == {"rejected_nan": "2", "restarts_gap": "0",
                               "last_error": "non-finite position", "lag_s": "0.1"}
-    same = solver_status(rej, 0, 200, 0.9, "non-finite position", (rej, 0))
-    assert same.level == DiagnosticStatus.OK
-    restarted = solver_status(rej, 1, 300, 0.9, "gap", (rej, 0))
-    assert restarted.level == DiagnosticStatus.WARN and "restarts 1" in restarted.message
+    assert solver_status(counts, counts, "").level == DiagnosticStatus.OK
+    restarted = solver_status({**counts, "restarts_gap": 1}, counts, "gap")
+    assert restarted.level == DiagnosticStatus.WARN and "restarts_gap 1" in restarted.message
 
 
-def test_fatigue_and_lookahead_status_values():
-    """Reference: the brief's value names; life in hours = seconds / 3600."""
+@pytest.mark.parametrize("left_h, level", [(5000.0, 0), (500.0, 1), (50.0, 2), (0.0, 2)])
+def test_fatigue_alarms_follow_the_remaining_life(left_h, level):
+    """Reference: the brief: WARN below warn_life_h, ERROR below error_life_h (1000, 100 h)."""
+    from ros_node.diagnostics import FATIGUE_STATUS, fatigue_status
+
+    rep = {"method": "goodman", "critical_point": "b", "point_names": ["a", "b"],
+           "predicted_life_s": 7200.0 + left_h * 3600, "remaining_life_s": left_h * 3600,
+           "damage": {"goodman": np.array([1e-9, 2e-8])}, "operating_time_s": 4.0,
+           "idle_time_s": 1.0}
+    st = fatigue_status(rep, 1000.0, 100.0)
+    assert st.name == FATIGUE_STATUS and st.level == bytes([level])
+    v = _values(st)
+    assert (v["remaining_life_h"], v["critical_point"], v["damage_b"]) == (
+        repr(left_h), "b", "2e-08")
+    assert fatigue_status(None).level == bytes([3])  # STALE
+
+
+def test_lookahead_status_values():
+    """Reference: the brief's value names."""
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    from ros_node.messages import FATIGUE_STATUS, fatigue_status, lookahead_status
+    from ros_node.diagnostics import lookahead_status
 
-    assert fatigue_status(None).level == DiagnosticStatus.STALE
-    rep = {"method": "goodman", "critical_point": "b", "point_names": ["a", "b"],
-           "predicted_life_s": 7200.0, "damage": {"goodman": np.array([1e-9, 2e-8])},
-           "operating_time_s": 4.0}
-    st = fatigue_status(rep)
-    assert st.name == FATIGUE_STATUS and st.level == DiagnosticStatus.OK
-    v = _values(st)
-    assert (v["predicted_life_h"], v["critical_point"], v["method"], v["damage"]) == (
-        "2.0", "b", "goodman", "2e-08")
     failed = lookahead_status("failed", None, "unknown joint 'x'")
     assert failed.level == DiagnosticStatus.ERROR and "unknown joint" in failed.message
     res = {"points": ["a", "b"], "method": "none", "critical_point": "a", "cycle_time_s": 4.0,
@@ -219,6 +277,8 @@ def make_node(ros_isolation):
     ({"scene": ""}, "parameter 'scene' is required"),
     ({"scene": "nope.toml"}, "nope.toml: no such scene file"),
     ({"scene": str(REPO_ROOT / "scenes" / "cantilever_swing.toml")}, "needs a robot scene"),
+    ({"error_life_h": 2000.0}, "'error_life_h' .* must not exceed 'warn_life_h'"),
+    ({"save_period": -1.0}, "'save_period' must be > 0"),
     ({"set": ["solver.bogus=1"]}, "unknown key solver.bogus"),
     ({"publish_rate": 0.0}, "'publish_rate' must be > 0"),
     ({"publish_rate": "fast"}, "'publish_rate' must be a number"),
@@ -253,130 +313,186 @@ def test_missing_scene_exits_2_with_one_line(subprocess_env):
         "scene:=path/to/scene.toml"]
 
 
+def _send(node, t, positions, names=("joint_1",), stamped=True, recv_ns=None):
+    from sensor_msgs.msg import JointState
+
+    from ros_node.bag import serialize_cdr
+
+    msg = JointState(name=list(names), position=list(positions))
+    if stamped:
+        sec, ns = divmod(int(round((T0 + t) * 1e9)), 1_000_000_000)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, ns
+    node.enqueue(serialize_cdr(msg), recv_ns if recv_ns is not None
+                 else int((100.0 + t) * 1e9))
+
+
 def _good(node, t):
-    node.enqueue(T0 + t, ["joint_1"], [0.2 * t])
+    _send(node, t, [0.2 * t])
 
 
-def _bad_nan(node, i):
-    node.enqueue(T0 + 0.015 + 0.001 * i, ["joint_1"], [math.nan])
-
-
-def _bad_unknown(node, i):
-    node.enqueue(T0 + 0.015 + 0.001 * i, ["wrist"], [0.0])
-
-
-def _bad_missing(node, i):
-    node.enqueue(T0 + 0.015 + 0.001 * i, [], [])
-
-
-def _bad_backwards(node, i):
-    node.enqueue(T0 + 0.005, ["joint_1"], [0.0])
-
-
-def _bad_gap(node, i):
-    # max_gap 0.5 s: 1.01 s after the last sample, twice
-    node.enqueue(T0 + 0.01 + 1.01 * (i + 1), ["joint_1"], [0.0])
-
-
-def _raise_once(node, attr_owner, name, exc):
-    original = getattr(attr_owner, name)
-    armed = [True]
-
-    def wrapper(*args, **kwargs):
-        if armed[0]:
-            armed[0] = False
-            raise exc
-        return original(*args, **kwargs)
-
-    setattr(attr_owner, name, wrapper)
-
-
-def _bad_solver(node, i):
-    from cable_sim.solvers.errors import SolverError
-
-    _raise_once(node, node.live.sim.stepper, "step",
-                SolverError("Newton did not converge (injected)"))
-    node.enqueue(T0 + 0.015 + 0.001 * i, ["joint_1"], [0.003])
-
-
-def _bad_unexpected(node, i):
-    _raise_once(node, node.live, "feed", RuntimeError("injected bug"))
-    node.enqueue(T0 + 0.015 + 0.001 * i, ["joint_1"], [0.003])
-
-
-# kind counted, the reason logged (LiveSimulation's own words), whether the cable restarts
+# kind counted, what is sent in the place of the sample at t, the reason logged
+# (LiveSimulation's words); the samples around it are good, 10 ms apart
 BAD_INPUTS = {
-    "nan": (_bad_nan, "nan", "non-finite position for joint(s) joint_1", False),
-    "unknown_joint": (_bad_unknown, "unknown_joint", "unknown joint(s) wrist", False),
-    "missing_joint": (_bad_missing, "missing_joint", "joint(s) missing: joint_1", False),
-    "time_backwards": (_bad_backwards, "time_backwards", "is not after the last one", False),
-    "gap": (_bad_gap, "gap", "gap of 1.01 s in the joint samples", True),
-    "solver_failure": (_bad_solver, "solver_failure", "solver failure: Newton did not "
-                       "converge (injected)", True),
-    "unexpected": (_bad_unexpected, "solver_failure", "unexpected RuntimeError: injected bug",
-                   False),
+    "nan": ("rejected_nan", lambda n, t: _send(n, t, [math.nan]),
+            "non-finite position for joint(s) joint_1"),
+    "unknown_joint": ("rejected_unknown_joint", lambda n, t: _send(n, t, [0.0], ["wrist"]),
+                      "unknown joint(s) wrist"),
+    "missing_joint": ("rejected_missing_joint", lambda n, t: _send(n, t, [], []),
+                      "joint(s) missing: joint_1"),
+    "time_backwards": ("rejected_time_backwards", lambda n, t: _send(n, t - 0.015, [0.001]),
+                       "before the previous one"),
+    "position_1e300": ("rejected_position_limit", lambda n, t: _send(n, t, [1e300]),
+                       "is outside [-10000, 10000]"),
+    "velocity_50rad": ("rejected_velocity_limit", lambda n, t: _send(n, t, [50.0]),
+                       "(limit 3) since the last sample"),
+    "stamp_back_100s": ("rejected_clock_jump", lambda n, t: _send(n, t - 100.0, [0.004]),
+                        "before the previous one"),
 }
 
 
 @pytest.mark.parametrize("case", list(BAD_INPUTS))
 def test_bad_input_is_survived_explained_and_counted(make_node, capfd, case):
     """Reference: LiveSimulation's rejection kinds and reasons; the node logs the first of
-    each kind once, counts every one in /diagnostics and keeps publishing newer states."""
+    each kind once, counts every one in /diagnostics and keeps publishing newer states,
+    stamped with their samples' stamps; the damage stays finite."""
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    from ros_node.messages import SOLVER_STATUS
+    from ros_node.diagnostics import FATIGUE_STATUS, SOLVER_STATUS
 
-    bad, kind, reason, restarts = BAD_INPUTS[case]
+    key, bad, reason = BAD_INPUTS[case]
     node = make_node(publish_rate=50.0)
     node.publish_diagnostics()  # baseline report
-    _good(node, 0.0)
-    _good(node, 0.01)
+    for i in range(10):
+        if i in (2, 6):  # the second time: counted, not logged
+            bad(node, 0.01 * i)
+        else:
+            _good(node, 0.01 * i)
     assert node.wait_idle(30)
-    for i in range(2):
-        bad(node, i)
-        assert node.wait_idle(30)
-    t_last = 2.5 if case == "gap" else 0.05
-    _good(node, t_last)
-    assert node.wait_idle(30)
-
+    node.live.flush()
+    msgs = node.tick.publish()
     diag = node.publish_diagnostics()
     solver = next(s for s in diag.status if s.name == SOLVER_STATUS)
     values = _values(solver)
-    assert values[f"rejected_{kind}"] == "2", values
-    assert solver.level == DiagnosticStatus.WARN and kind in solver.message
-    assert int(values["restarts"]) == (2 if restarts else 0)
+    assert values[key] == "2", values
+    assert solver.level == DiagnosticStatus.WARN and key in solver.message
+    assert sum(int(v) for k, v in values.items() if k.startswith("restarts_")) == 0
     quiet = next(s for s in node.publish_diagnostics().status if s.name == SOLVER_STATUS)
     assert quiet.level == DiagnosticStatus.OK  # nothing new since the last report
-
-    msgs = node.publish_outputs()  # still publishing, the newest state
-    stamp = msgs["markers"].markers[0].header.stamp
-    assert stamp.sec + stamp.nanosec * 1e-9 == pytest.approx(T0 + t_last, abs=1e-9)
+    stamp = next(m for m in msgs["markers"].markers if m.ns == "cable").header.stamp
+    assert (stamp.sec, stamp.nanosec) == (1, 90_000_000)  # the last sample's, exactly
     assert np.all(np.isfinite(msgs["strain"].data)) and len(msgs["damage"].data) == 6
-
+    fatigue = next(s for s in diag.status if s.name == FATIGUE_STATUS)
+    assert math.isfinite(float(_values(fatigue)["damage"]))
     err = capfd.readouterr().err
     said = [line for line in err.splitlines() if reason in line]
     assert len(said) == 1, err  # logged once, the repeat only counted
 
 
+def test_gap_and_solver_failure_restart_once_each(make_node, monkeypatch):
+    """Reference: the brief: a gap beyond max_gap (confirmed by the next sample) and a
+    solver failure restart the cable from its installed state, damage kept."""
+    from cable_sim.solvers.errors import SolverError
+
+    node = make_node()
+    for i in range(20):
+        _good(node, 0.01 * i)
+    for i in range(3):  # 2 s later: a gap
+        _good(node, 2.2 + 0.01 * i)
+    assert node.wait_idle(30)
+    original = node.live.sim.stepper.step
+    calls = [0]
+
+    def failing(state, dt):
+        calls[0] += 1
+        if calls[0] == 1:
+            raise SolverError("Newton did not converge (injected)")
+        return original(state, dt)
+    monkeypatch.setattr(node.live.sim.stepper, "step", failing)
+    for i in range(3, 8):
+        _good(node, 2.2 + 0.01 * i)
+    assert node.wait_idle(30)
+    h = node.live.health
+    assert h.restarts["gap"] == 1 and h.restarts["solver_failure"] == 1
+    assert "Newton did not converge (injected)" in h.last_error
+    assert np.all(np.isfinite(node.live.damage()[node.method]))
+
+
+def test_an_unexpected_error_is_counted_and_the_node_goes_on(make_node, monkeypatch):
+    """Reference: the node's contract: a bug in a callback is logged once and counted."""
+    node = make_node()
+    original = node.tick.feed
+    armed = [True]
+
+    def buggy(*args):
+        if armed[0]:
+            armed[0] = False
+            raise RuntimeError("injected bug")
+        return original(*args)
+    monkeypatch.setattr(node.tick, "feed", buggy)
+    for i in range(5):
+        _good(node, 0.01 * i)
+    assert node.wait_idle(30)
+    diag = node.diagnostics_message()
+    solver = next(s for s in diag.status if s.name == "cable_sim: solver")
+    assert _values(solver)["callback_errors"] == "1"
+    assert node.live.health.accepted >= 1  # the samples after it were fed
+
+
+def test_services_save_and_reset_the_damage(make_node, tmp_path):
+    """Reference: std_srvs/Trigger semantics; the state file holds what the node holds."""
+    import json
+
+    from std_srvs.srv import Trigger
+
+    from ros_node.services import on_reset_damage, on_save_state
+
+    state = tmp_path / "state" / "cable.json"
+    node = make_node(state_file=str(state))
+    for i in range(100):
+        _good(node, 0.01 * i)
+    assert node.wait_idle(30)
+    res = on_save_state(node, Trigger.Request(), Trigger.Response())
+    assert res.success, res.message
+    data = json.loads(state.read_text())
+    assert data["operating_time_s"] == pytest.approx(node.live.operating_time())
+    assert data["points"] == POINTS
+    res = on_reset_damage(node, Trigger.Request(), Trigger.Response())
+    assert res.success
+    assert json.loads(state.read_text())["operating_time_s"] == 0.0
+    assert np.all(node.live.damage()[node.method] == 0)
+
+
+def test_a_state_file_of_another_cable_is_a_clear_error(make_node, tmp_path):
+    from ros_node.node import ConfigError
+
+    state = tmp_path / "cable.json"
+    node = make_node(state_file=str(state))
+    node.destroy_node()  # saves on shutdown
+    assert state.exists()
+    with pytest.raises(ConfigError, match="parameter 'state_file'.*another cable"):
+        make_node(state_file=str(state), set=OVERRIDES + ["cable.youngs_modulus=5e8"])
+
+
 def test_outputs_and_diagnostics_reach_a_subscriber(make_node, ros_node, spin_until):
-    """Reference: the topic contract (names, types, labels) and the joint_states path:
-    stamped samples timed by their header, a zero stamp by the node's clock."""
+    """Reference: the topic contract (names, types, stamps, latching) and the joint_states
+    path: stamped samples timed by their header, copied into the outputs' stamps; an
+    unstamped sample among them falls in line (the stamp rule)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile, qos_profile_sensor_data
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray
+    from sensor_msgs.msg import JointState, PointCloud2
+    from std_msgs.msg import Float64MultiArray, String
     from visualization_msgs.msg import MarkerArray
 
     from ros_node.messages import point_names
+    from ros_node.qos import LATCHED_QOS
 
     node = make_node(publish_rate=50.0)
-    got = {"strain": [], "damage_rate": [], "markers": [], "diag": []}
+    got = {"strain": [], "markers": [], "points": [], "diag": [], "scene": [], "names": []}
     qos = QoSProfile(depth=100)
     ros_node.create_subscription(Float64MultiArray, "/cable/strain", got["strain"].append, qos)
-    ros_node.create_subscription(Float64MultiArray, "/cable/damage_rate",
-                                 got["damage_rate"].append, qos)
     ros_node.create_subscription(MarkerArray, "/cable/markers", got["markers"].append, qos)
+    ros_node.create_subscription(PointCloud2, "/cable/points", got["points"].append, qos)
     ros_node.create_subscription(DiagnosticArray, "/diagnostics", got["diag"].append, qos)
     pub = ros_node.create_publisher(JointState, "/joint_states", qos_profile_sensor_data)
     executor = SingleThreadedExecutor(context=node.context)
@@ -391,34 +507,36 @@ def test_outputs_and_diagnostics_reach_a_subscriber(make_node, ros_node, spin_un
     th.start()
     try:
         assert spin_until(lambda: pub.get_subscription_count() > 0, 20)
+        # latched: a subscriber that comes after the publication still gets them
+        ros_node.create_subscription(String, "/cable/scene", got["scene"].append, LATCHED_QOS)
+        ros_node.create_subscription(String, "/cable/point_names", got["names"].append,
+                                     LATCHED_QOS)
         spin_until(lambda: False, 0.3)
-        for i in range(5):
+        for i in range(8):
             msg = JointState(name=["joint_1"], position=[0.002 * i])
-            msg.header.stamp.sec, msg.header.stamp.nanosec = 1, 10_000_000 * i
+            if i != 5:
+                msg.header.stamp.sec, msg.header.stamp.nanosec = 1, 10_000_000 * i
             pub.publish(msg)
             spin_until(lambda: False, 0.01)
 
-        def stamp_of(m):
-            s = m.markers[0].header.stamp
-            return s.sec + s.nanosec * 1e-9
-
-        assert spin_until(lambda: got["markers"] and stamp_of(got["markers"][-1])
-                          == pytest.approx(1.04, abs=1e-9), 30)
-        assert spin_until(lambda: got["diag"], 5)
-        # an unstamped sample: the node's clock (now, far after 1.04 s): a gap
-        pub.publish(JointState(name=["joint_1"], position=[0.0]))
-        now = time.time()
-        assert spin_until(lambda: stamp_of(got["markers"][-1]) > 1.5, 30)
-        assert stamp_of(got["markers"][-1]) == pytest.approx(now, abs=2.0)
+        def stamps():
+            return {(m.header.stamp.sec, m.header.stamp.nanosec) for a in got["markers"]
+                    for m in a.markers if m.ns == "cable"}
+        assert spin_until(lambda: (1, 70_000_000) in stamps(), 30), stamps()
+        assert spin_until(lambda: got["diag"] and got["scene"] and got["names"], 10)
     finally:
         spin_node.set()
         th.join(5)
         executor.shutdown()
+    assert all(s[0] == 1 for s in stamps())  # the unstamped sample fell in line
     assert point_names(got["strain"][-1]) == POINTS
-    assert len(got["damage_rate"][-1].data) == 6
+    assert got["names"][-1].data == ",".join(POINTS)
+    assert "[[links]]" in got["scene"][-1].data
+    assert got["points"][-1].width == 6 and got["points"][-1].header.frame_id == "world"
     names = {s.name for s in got["diag"][-1].status}
     assert names == {"cable_sim: fatigue", "cable_sim: solver", "cable_sim: planned trajectory"}
-    assert node.live.health.rejected["gap"] == 1
+    h = node.live.health
+    assert h.restart_count == 0 and sum(h.rejected.values()) == 0
 
 
 def _trajectory_msg(names, t, positions):
@@ -439,7 +557,8 @@ def test_lookahead_life_equals_run_job_and_bad_trajectories_are_reported(make_no
 
     from cable_sim.runs.job import run_job
     from cable_sim.scene import load_scene
-    from ros_node.messages import LOOKAHEAD_STATUS, point_names
+    from ros_node.diagnostics import LOOKAHEAD_STATUS
+    from ros_node.messages import point_names
 
     node = make_node(joint_names=["shoulder:joint_1"])
     t, pos = [0.0, 0.3, 0.6], [[0.0], [0.1], [0.0]]

@@ -99,16 +99,23 @@ class SampleClock:
         self._ref = None               # (raw time, arrivals since) of the loss count
 
     def raw_time(self, stamp, receive_time):
-        """The raw time of a sample: its stamp, or (stamp None) the previous raw time plus
-        the receive-time interval (at least 1 us), or the receive time for the first."""
-        prev_recv, self._recv = self._recv, receive_time
+        """The raw time of a sample (see :meth:`peek_raw_time`); the next one is timed
+        from this sample's receive time."""
+        s = self.peek_raw_time(stamp, receive_time)
+        self._recv = receive_time
+        return s
+
+    def peek_raw_time(self, stamp, receive_time):
+        """The raw time a sample would have: its stamp, or (stamp None) the previous raw
+        time plus the receive-time interval (at least 1 us), or the receive time for the
+        first sample; nothing changes."""
         if stamp is not None:
             return float(stamp)
         if receive_time is None:
             raise ValueError("a sample without a stamp needs its receive time")
-        if self.s is None or prev_recv is None:
+        if self.s is None or self._recv is None:
             return float(receive_time)
-        return self.s + max(receive_time - prev_recv, 1e-6)
+        return self.s + max(receive_time - self._recv, 1e-6)
 
     def propose(self, s):
         """Where a sample with raw time ``s`` would go; nothing changes until commit."""

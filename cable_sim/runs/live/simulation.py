@@ -28,12 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cable_sim.fatigue.accumulator import DamageAccumulator
-from cable_sim.mechanics.strain import PointEvaluator, counted_quantities, stress_from_strain
+from cable_sim.mechanics.strain import PointEvaluator, stress_from_strain
 from cable_sim.runs.build import build, make_robot
-from cable_sim.runs.life import make_curve, material, scene_points
+from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
-from cable_sim.runs.live.health import REJECT_KINDS, RESTART_KINDS, Health
+from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter
+from cable_sim.runs.live.health import Health
 from cable_sim.runs.live.limits import JointLimits
 from cable_sim.runs.live.shape import centreline_points, point_arrays
 from cable_sim.runs.live.state import check_state, fingerprint
@@ -43,9 +43,6 @@ from cable_sim.solvers.statics import solve_static
 
 __all__ = ["STRAIN_GUARD", "LiveSimulation"]
 
-#: Largest |axial Green-Lagrange strain| a state may have (1 is a 73 % stretch): beyond it,
-#: or non-finite, the state is a diverged model, never damage.
-STRAIN_GUARD = 1.0
 #: Centre-line points per element of the cable's shape.
 SHAPE_PER_ELEMENT = 8
 #: Model steps run at start-up to compile the kernels before the first sample.
@@ -108,17 +105,12 @@ class LiveSimulation:
         self.limits = JointLimits.of_robot(robot, self.joints, acceleration_limit)
         self.health = Health()
         self.clock = SampleClock(self.max_gap)
-        self._damage = self._accumulator()
         self._last = self._pending = None
         self._tags = deque()
         self._stamped, self._lost_before = True, 0
         self.operating_s = self.idle_s = 0.0
         self._latest, self._qbuf = None, []
         self._warm()
-
-    def _accumulator(self):
-        return DamageAccumulator(len(self.points), make_curve(self.fat), self.methods,
-                                 material(self.fat), self.fat.hysteresis)
 
     # --- set-up -----------------------------------------------------------------------------
     def _warm(self):
@@ -133,16 +125,16 @@ class LiveSimulation:
         self._ncab = cab.n
         PointEvaluator(cab, self.points)  # checks the points against the mesh
         el = cab.element
-        self._strain = el.strain_operator(*point_arrays(self.points))
+        self.counter = StateCounter(el, self.points, self.fat)
         k = cab.n_elements * SHAPE_PER_ELEMENT + len(cab.shapes)
         self._shape_strain = el.strain_operator(*point_arrays(centreline_points(cab, k, SHAPE_PER_ELEMENT)))
         self._install(0.0)
         for _ in range(WARM_STEPS):
             self.state = self.sim.stepper.step(self.state, self.dt)
-        scratch, self._damage = self._damage, self._accumulator()
+        scratch, self.counter.damage = self.counter.damage, self.counter.fresh()
         self._observe(np.array([self.state.q[: self._ncab]] * 3))
         self.snapshot()
-        self._damage = scratch
+        self.counter.damage = scratch
         self._latest = None
         self._t_warm = self.state.t
 
@@ -332,7 +324,7 @@ class LiveSimulation:
     def _reinstall(self, T, q, tag, close=True):
         self._count_buffered()
         if close:  # the history was cut: its residue closes as half cycles
-            self._damage.close_residue()
+            self.counter.damage.close_residue()
         self.sim.trajectory.reset(T, q)
         self.sim.stepper.forget_factorization()
         self._install(T)
@@ -342,9 +334,10 @@ class LiveSimulation:
 
     # --- stepping ---------------------------------------------------------------------------
     def flush(self):
-        """Step to the newest knot (the stream paused: its last segment is taken as final)."""
+        """Step to the grid point nearest the newest knot (the stream paused: its last
+        segment is taken as final, the pose held after it)."""
         if self._last is not None:
-            self._advance(self.sim.trajectory.t[-1])
+            self._advance(self.sim.trajectory.t[-1] + 0.5 * self.dt)
 
     def _advance(self, target):
         n = int(math.floor((target - self.state.t) / self.dt + 1e-6))
@@ -406,33 +399,14 @@ class LiveSimulation:
 
     def _observe(self, qs, t_end=None):
         """Count the cable states ``qs`` (K, n_cable) of the steps up to ``t_end`` (the
-        current time when None); returns a failure message if a state is not fit to count
-        (those from it on are not counted), else ``""``."""
-        el = self.sim.cable.element
-        eps = np.stack([self._strain(el.element_vectors(q)) for q in qs])
-        qty = counted_quantities(eps, stress_from_strain(eps, el.material))
-        counted = qty[self.fat.quantity] * self.fat.stress_factor
-        axial = qty["axial_strain"]
-        fit = (np.all(np.isfinite(counted), axis=1) & np.all(np.isfinite(axial), axis=1)
-               & np.all(np.abs(axial) < STRAIN_GUARD, axis=1))
-        n_fit = len(fit) if fit.all() else int(np.argmin(fit))
-        why = ""
-        if n_fit:
-            try:
-                self._damage.push(counted[:n_fit])
-            except ValueError as exc:
-                n_fit, why = 0, f"not counted: {exc}"
-        if n_fit < len(fit) and not why:
-            why = (f"strain at the points is {axial[n_fit].max():.3g} (not finite or beyond "
-                   f"{STRAIN_GUARD:g}): the model diverged; not counted")
-        if n_fit:
-            T = (self.state.t if t_end is None else t_end) - (len(qs) - n_fit) * self.dt
-            while len(self._tags) > 1 and self._tags[1][0] <= T + 1e-9 * self.dt:
+        current time when None); returns why a state was not fit to count, or ``""``."""
+        n, why, last = self.counter.count(qs)
+        if n:
+            T = (self.state.t if t_end is None else t_end) - (len(qs) - n) * self.dt
+            # a state belongs to the newest sample within half a step of it
+            while len(self._tags) > 1 and self._tags[1][0] <= T + 0.5 * self.dt:
                 self._tags.popleft()
-            self._latest = {"t": T, "tag": self._tags[0][1] if self._tags else None,
-                           "strain": axial[n_fit - 1].copy(),
-                           "stress": qty["axial_stress"][n_fit - 1].copy(),
-                           "counted": counted[n_fit - 1].copy()}
+            self._latest = {"t": T, "tag": self._tags[0][1] if self._tags else None, **last}
         return why
 
     # --- outputs ----------------------------------------------------------------------------
@@ -447,7 +421,7 @@ class LiveSimulation:
     def damage(self):
         """Accumulated damage per method, (P,): full cycles plus the residue as half cycles."""
         self._count_buffered()
-        return self._damage.damage()
+        return self.counter.damage.damage()
 
     def operating_time(self):
         """Seconds of simulated motion (restored from a state file, plus this run's)."""
@@ -485,7 +459,15 @@ class LiveSimulation:
                 "shape_strain": eps[:, 0, 0].copy(), "shape_stress": S[:, 0, 0].copy(),
                 "poi_xyz": el.positions_at(X, e, xi, y, z),
                 "links": self.sim.robot.link_segments(q, self.state.t),
-                "link_names": list(self.sim.robot.robot.order)}
+                "link_names": list(self.sim.robot.robot.order),
+                "point_names": list(self.point_names)}
+
+    def lag(self):
+        """Model seconds from the state counted last to the newest accepted sample (one
+        sample period while the model keeps up)."""
+        if self._last is None or self._latest is None:
+            return 0.0
+        return max(0.0, self._last.tau - self._offset - self._latest["t"])
 
     def realtime_factor(self):
         """Simulated seconds per wall second spent stepping and counting (this run)."""
@@ -498,17 +480,17 @@ class LiveSimulation:
         self._count_buffered()
         return {"version": 1, "fingerprint": self.fingerprint, "points": self.point_names,
                 "methods": self.methods, "operating_time_s": self.operating_s,
-                "idle_time_s": self.idle_s, "accumulator": self._damage.get_state()}
+                "idle_time_s": self.idle_s, "accumulator": self.counter.damage.get_state()}
 
     def set_state(self, data):
         """Go on from ``get_state`` data; ValueError naming what does not match."""
         check_state(data, self.fingerprint, self.point_names, self.methods)
-        self._damage.set_state(data["accumulator"])
+        self.counter.damage.set_state(data["accumulator"])
         self.operating_s = float(data["operating_time_s"])
         self.idle_s = float(data["idle_time_s"])
 
     def reset_damage(self):
         """Forget the damage, the residue and the operating and idle time."""
         self._count_buffered()
-        self._damage.reset()
+        self.counter.damage.reset()
         self.operating_s = self.idle_s = 0.0
