@@ -65,6 +65,8 @@ NODE_NAME = "cable_sim"
 DIAGNOSTICS_PERIOD_S = 1.0
 #: Samples waiting for the simulation beyond this are dropped, oldest first (counted).
 MAX_BACKLOG = 20000
+#: Samples the simulation thread feeds before it looks at the outputs again.
+MAX_CHUNK = 10
 #: The simulation thread's longest wait for samples, s; a stream quiet for
 #: ``FLUSH_AFTER`` periods (or at least this) has its last segment simulated.
 IDLE_WAIT_S = 0.02
@@ -331,8 +333,9 @@ class CableSimNode(Node):
                 self._cond.wait_for(lambda: self._backlog or self._stop, IDLE_WAIT_S)
                 if self._stop:
                     return
-                batch = list(self._backlog)
-                self._backlog.clear()
+                # a chunk at a time, so the outputs go out between chunks of a backlog
+                batch = [self._backlog.popleft()
+                         for _ in range(min(len(self._backlog), MAX_CHUNK))]
                 self.tick.busy = bool(batch)
             try:
                 with self._live_lock:

@@ -64,7 +64,7 @@ def _strings(node, name, description):
         return ()
     if not (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)):
         raise ConfigError(f"parameter {name!r} must be a string array, got {value!r}")
-    return tuple(value)
+    return tuple(v for v in value if v)  # [""]: a YAML file's typed empty list
 
 
 def declare_parameters(node):
