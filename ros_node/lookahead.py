@@ -9,6 +9,9 @@ starve while the node catches up. One plan at a time; a newer plan replaces a wa
 
 import concurrent.futures
 import multiprocessing
+import os
+import threading
+import time
 
 __all__ = ["LookaheadPool", "life_job"]
 
@@ -26,6 +29,16 @@ def _warm():
     return True
 
 
+def _die_with(parent):
+    """The worker's initializer: exit when the node's process is gone (killed, even by
+    SIGKILL), so no orphan keeps computing or holds the node's stderr open."""
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(0)
+    threading.Thread(target=watch, daemon=True).start()
+
+
 class LookaheadPool:
     """One worker process for look-ahead jobs.
 
@@ -38,7 +51,8 @@ class LookaheadPool:
     def __init__(self, scene):
         self.scene = scene
         self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+            initializer=_die_with, initargs=(os.getpid(),))
         self._pool.submit(_warm)
 
     def run(self, samples, timeout=None):

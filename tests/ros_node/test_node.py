@@ -621,3 +621,68 @@ def test_bag_from_csv_tool(tmp_path, capsys):
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1, 0)
     assert main([str(tmp_path / "nope.csv"), str(tmp_path / "bag2")]) == 2
     assert "no such trajectory CSV file" in capsys.readouterr().err
+
+
+URDF = """<robot name="paper_arm">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><origin xyz="0.3 0 0"/><mass value="10"/>
+      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+  <joint name="joint_1" type="revolute">
+    <parent link="base"/><child link="arm"/><origin xyz="0 0 0.5"/><axis xyz="0 1 0"/>
+    <limit lower="-1.0" upper="1.2" velocity="3.0" effort="300"/>
+  </joint>
+</robot>"""
+
+
+def test_robot_description_parameter_gives_the_robot_and_its_limits(make_node, tmp_path):
+    """Reference: the URDF's <limit>: a sample beyond upper = 1.2 rad is rejected; the
+    robot_state_publisher convention (the URDF text as a parameter)."""
+    import re
+
+    text = SCENE.read_text()
+    text = re.sub(r"\[\[links\]\].*?(?=\n\[(?!\[links))", "", text, flags=re.S)
+    scene = tmp_path / "urdf_scene.toml"
+    scene.write_text(text)
+    node = make_node(scene=str(scene), robot_description=URDF)
+    assert node.live.limits.upper[0] == 1.2 and node.live.limits.velocity[0] == 3.0
+    for i in range(5):
+        _good(node, 0.01 * i)
+    _send(node, 0.05, [1.5])
+    assert node.wait_idle(30)
+    assert node.live.health.rejected["position_limit"] == 1
+
+
+def test_robot_description_with_inline_links_is_a_clear_error(make_node):
+    from ros_node.node import ConfigError
+
+    with pytest.raises(ConfigError, match="robot_description.*inline"):
+        make_node(robot_description=URDF)
+
+
+def test_launch_file_starts_the_node_with_the_shipped_parameters():
+    """Reference: launch_ros.actions.Node's arguments (package, executable, parameters); the
+    files the launch file names are shipped (setup.py installs them)."""
+    import ast
+
+    launch = REPO_ROOT / "launch" / "cable_sim.launch.py"
+    tree = ast.parse(launch.read_text())
+    calls = {n.func.id: n for n in ast.walk(tree) if isinstance(n, ast.Call)
+             and isinstance(n.func, ast.Name)}
+    kw = {k.arg: k.value for k in calls["Node"].keywords}
+    assert (kw["package"].value, kw["executable"].value, kw["name"].value) == (
+        "cable_sim", "cable-sim-node", "cable_sim")
+    assert (REPO_ROOT / "config" / "cable_sim.yaml").is_file()
+    assert (REPO_ROOT / "resource" / "cable_sim").is_file()
+    setup = (REPO_ROOT / "setup.py").read_text()
+    assert "launch/*.launch.py" in setup and "config/*.yaml" in setup
+    pyproject = (REPO_ROOT / "pyproject.toml").read_text()
+    assert 'cable-sim-node = "ros_node.node:main"' in pyproject
+    try:
+        import launch_ros  # noqa: F401
+    except ImportError:
+        return  # the PyPI wheels carry no launch packages; a colcon workspace has them
+    ns = {}
+    exec(compile(launch.read_text(), str(launch), "exec"), ns)  # noqa: S102
+    assert ns["generate_launch_description"]() is not None
