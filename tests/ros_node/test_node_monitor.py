@@ -72,6 +72,12 @@ class Monitor:
         ros_node.create_subscription(DiagnosticArray, "/diagnostics", self.diag.append, qos)
         self.pub = ros_node.create_publisher(JointState, "/joint_states",
                                              qos_profile_sensor_data)
+        self.base = 0
+
+    def before_start(self):
+        """Count the subscriptions now: a killed node's lingers in the graph for a while."""
+        self.base = self.pub.get_subscription_count()
+        self.damage.clear()
 
     def wait_for(self, proc, timeout=60):
         """Wait for the node's "ready" line (a killed node's subscription may linger in
@@ -87,7 +93,7 @@ class Monitor:
         assert self.spin_until(lambda: any("ready:" in ln for ln in lines)
                                or proc.poll() is not None, timeout), "node did not come up"
         assert proc.poll() is None, "".join(lines)
-        assert self.spin_until(lambda: self.pub.get_subscription_count() > 0, timeout)
+        assert self.spin_until(lambda: self.pub.get_subscription_count() > self.base, timeout)
         self.spin_until(lambda: False, 0.3)
 
     def send(self, samples, rate=RATE):
@@ -253,6 +259,7 @@ def test_sigkill_then_restart_resumes_from_the_last_save(motion, tmp_path, ros_n
     saved = json.loads(state.read_text())
     sent_s = t[n_first - 1]
     assert sent_s - 1.0 - 0.2 <= saved["operating_time_s"] <= sent_s
+    mon.before_start()
     proc = run_node(*args)
     mon.wait_for(proc)
     _, err = _stop(proc)  # no sample: the state goes back as it came
@@ -260,6 +267,7 @@ def test_sigkill_then_restart_resumes_from_the_last_save(motion, tmp_path, ros_n
     again = json.loads(state.read_text())
     assert again["operating_time_s"] == saved["operating_time_s"]
     assert again["accumulator"]["banked"] == saved["accumulator"]["banked"]
+    mon.before_start()
     proc = run_node(*args)
     mon.wait_for(proc)
     mon.send(list(zip(T0 + t[n_first:], q[n_first:])))
