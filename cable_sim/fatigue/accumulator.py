@@ -44,13 +44,15 @@ class DamageAccumulator:
         self.hysteresis = float(hysteresis)
         self._counter = StreamingRainflow(self.n_channels, self.hysteresis)
         self._banked = {m: np.zeros(self.n_channels) for m in self.methods}
+        self._peak = self._bounded_peak = 0.0  # largest |sample| so far; checked bound
 
     def push(self, samples):
         """Add samples, shape (n, n_channels) or (n_channels,); closed cycles are banked.
 
-        A push is all or nothing: samples whose damage would not be finite (a stress
-        beyond the curve's or a mean-stress correction's range) are refused like
-        non-finite ones, and the accumulator is left as it was.
+        A push is all or nothing: samples that could make a cycle of non-finite damage (a
+        stress beyond the curve's or a mean-stress correction's range, checked on the
+        worst cycle their magnitude allows) are refused like non-finite ones, and the
+        accumulator is left as it was.
 
         Raises
         ------
@@ -58,18 +60,38 @@ class DamageAccumulator:
             For a non-finite sample, or a non-finite damage of the cycles closed or left
             open by the samples.
         """
+        x = np.asarray(samples, dtype=np.float64)
+        peak = max(self._peak, float(np.max(np.abs(x), initial=0.0)))
+        if not self._bounded(peak):
+            raise ValueError(f"a sample of magnitude {peak:.3g} makes cycles of non-finite "
+                             "damage (stress beyond the life curve's range); samples refused")
         before = copy.deepcopy(self._counter)
         try:
-            self._counter.push(samples)
+            self._counter.push(x)
             add = self._increments(self._counter.pop_counted())
-            if not (_finite(add) and _finite(self._increments(self._counter.cycles()))):
-                raise ValueError("damage of these samples' cycles is not finite (stress "
-                                 "beyond the life curve's range); samples refused")
+            if not _finite(add):
+                raise ValueError("damage of the closed cycles is not finite; samples refused")
         except ValueError:
             self._counter = before
             raise
+        self._peak = peak
         for m in self.methods:
             self._banked[m] += add[m]
+
+    def _bounded(self, peak):
+        """Whether every cycle of values within [-peak, peak] has finite damage: a cycle's
+        amplitude and |mean| are at most ``peak``, and damage grows with both, so the
+        worst cases are amplitude ``peak`` at mean ``+peak`` and ``-peak``."""
+        if not np.isfinite(peak):
+            return False
+        if peak <= self._bounded_peak:
+            return True
+        worst = np.array([[2.0 * peak, peak, 0.5], [2.0 * peak, -peak, 0.5]])
+        ok = all(np.all(np.isfinite(cycle_damage(worst, self.curve, m, **self._mat)))
+                 for m in self.methods)
+        if ok:
+            self._bounded_peak = peak
+        return ok
 
     def _increments(self, cycles):
         add = {m: np.zeros(self.n_channels) for m in self.methods}
@@ -114,6 +136,9 @@ class DamageAccumulator:
         if counter.n_channels != self.n_channels or counter.hysteresis != self.hysteresis:
             raise ValueError("state's counter has other channels or hysteresis")
         self._banked, self._counter = banked, counter
+        residue = np.concatenate([np.ravel(data["counter"]["stacks"]),
+                                  np.ravel(data["counter"]["fstate"])]).astype(float)
+        self._peak = float(np.max(np.abs(residue), initial=0.0))
 
     def reset(self):
         """Forget all damage and the residue."""

@@ -305,7 +305,7 @@ def test_accumulator_state_and_the_damage_guard():
     ref.push(x)
     np.testing.assert_allclose(b.damage()["none"], ref.damage()["none"], rtol=1e-12)
     before = b.damage()["none"].copy()
-    with pytest.raises(ValueError, match="not finite"):
+    with pytest.raises(ValueError, match="non-finite damage"):
         b.push(np.array([[1e300, 0, 0], [-1e300, 0, 0], [1e300, 0, 0]]))
     with pytest.raises(ValueError):
         b.push(np.array([[math.nan, 0, 0]]))
