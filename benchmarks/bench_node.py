@@ -11,7 +11,8 @@ to ``cable/markers`` and ``/diagnostics``, and prints:
   carrying its stamp arrived (p50, p95, max over the run; outputs come at most
   ``publish_rate`` = 20 Hz, so a sample waits up to 50 ms for its tick);
 * losses: samples sent, received by the node, lost on the way as the node counted them from
-  the stamps, and the true count (sent - received).
+  the stamps, and the true count (sent - received); ``--drop P`` leaves out a fraction of
+  the samples (stamps go on) to check the count.
 
 Examples
 --------
@@ -50,6 +51,9 @@ def main(argv=None):
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--rate", type=float, default=500.0)
     ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--drop", type=float, default=0.0, metavar="P",
+                    help="leave out this fraction of the samples at random (a lossy "
+                    "transport the node must count from the stamps)")
     ap.add_argument("--drain", type=float, default=60.0,
                     help="longest wait for the node to catch up after the last sample, s")
     args = ap.parse_args(argv)
@@ -106,20 +110,21 @@ def main(argv=None):
     ready_s = time.monotonic() - t_start
     time.sleep(0.5)
     n = int(args.duration * args.rate)
+    skip = np.random.default_rng(1).random(n) < args.drop
+    skip[0] = skip[-1] = False
     base = int(time.time())  # stamps: whole seconds of now + k / rate
     names = list(tr.joints)
     t0 = time.monotonic()
     for k in range(n):
-        target = t0 + k / args.rate
-        while True:
-            dt = target - time.monotonic()
-            if dt <= 0:
-                break
-            time.sleep(min(dt, 0.0005))
+        dt = t0 + k / args.rate - time.monotonic()
+        if dt > 0:  # one sleep a sample: the publisher must not eat the node's CPU
+            time.sleep(dt)
         ts = k / args.rate
         msg = JointState(name=names, position=[float(x) for x in traj(ts)[0]])
         ns = int(round(ts * 1e9))
         msg.header.stamp.sec, msg.header.stamp.nanosec = base + ns // 10**9, ns % 10**9
+        if skip[k]:
+            continue
         sent_at[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = time.monotonic()
         pub.publish(msg)
     send_s = time.monotonic() - t0
@@ -152,7 +157,9 @@ def main(argv=None):
     print(f"  the node's own: receive to publish p50 "
           f"{float(v.get('latency_p50_s', 'nan')) * 1e3:.1f} ms, p95 "
           f"{float(v.get('latency_p95_s', 'nan')) * 1e3:.1f} ms (its last {2000} samples)")
-    print(f"  samples: sent {n}, received {received}, lost on the way {n - received} "
+    if args.drop:
+        print(f"  left out on purpose: {int(skip.sum())}")
+    print(f"  samples: stamped {n}, received {received}, lost on the way {n - received} "
           f"(the node counted {v.get('lost_samples', '?')} from the stamps, the middleware "
           f"{v.get('middleware_lost_samples', '?')}); dropped {v.get('dropped_samples', '?')}, "
           f"decimated {v.get('decimated_samples', '?')}, restarts "
