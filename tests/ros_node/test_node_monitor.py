@@ -198,7 +198,14 @@ def test_loop_play_restarts_once_a_pass_and_rejects_nothing(
     proc = run_node("-p", f"scene:={SCENE}", "-p", f"set:={OVERRIDES!r}")
     mon.wait_for(proc)
     player = run_player(str(tmp_path / "m"), "--loop", "--wait-for-subscribers", "1")
-    spin_until(lambda: False, 3 * 1.5 + 1.0)  # a bit more than three passes
+
+    def jumps():
+        for d in reversed(mon.diag):
+            for st in d.status:
+                if st.name == "cable_sim: solver":
+                    return int({kv.key: kv.value for kv in st.values}["restarts_clock_jump"])
+        return 0
+    assert spin_until(lambda: jumps() >= 3, 60), "fewer than four passes arrived"
     player.send_signal(signal.SIGINT)
     player.communicate(timeout=20)
     mon.settle()
