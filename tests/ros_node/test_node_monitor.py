@@ -240,7 +240,7 @@ def test_gaps_are_idle_time_and_bad_positions_are_rejected(motion, ros_node, spi
     assert _rejected(values) == {"rejected_position_limit": 1, "rejected_velocity_limit": 1}
     assert int(values["restarts_gap"]) == 1 and _restarts(values) == 1
     motion_s = (t[stop] - t[0]) + (t[-1] - t[stop + 1])
-    assert float(fv["operating_time_s"]) == pytest.approx(motion_s, abs=1.5e-3)
+    assert float(fv["operating_time_s"]) == pytest.approx(motion_s, abs=1e-3)  # one step
     assert float(fv["idle_time_s"]) == pytest.approx(2.0 + 1 / RATE, abs=1e-6)
     assert np.all(np.isfinite(damage)) and np.all(damage > 0)
     # the restart closes the first segment's residue: within 1e-3 of the whole motion
