@@ -112,7 +112,7 @@ class OutputTick:
             "stress": rm.point_array(latest["stress"], names),
             "damage_rate": rm.point_array(rep["damage_rate"][m], names),
             "damage": rm.point_array(rep["damage"][m], names),
-            "markers": scene_markers(hdr, snap, strain, scale, live.scene.cable.height, crit),
+            "markers": scene_markers(hdr, snap, strain, scale, snap["thickness"], crit),
             "cloud": cloud(hdr, snap["shape"], [("strain", snap["shape_strain"], f32),
                                                 ("stress", snap["shape_stress"], f32)]),
             "points": cloud(hdr, snap["poi_xyz"], [

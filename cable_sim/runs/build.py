@@ -14,16 +14,17 @@ import numpy as np
 from cable_sim.io.tables import read_trajectory_csv
 from cable_sim.mechanics.bodies import NaturalBody
 from cable_sim.mechanics.cable import Cable, ChainShape
-from cable_sim.mechanics.constraints.bracket import bracket
+from cable_sim.mechanics.constraints.bracket import bracket, node_tie
 from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.constraints.dot import Anchor, Role, perpendiculars
 from cable_sim.mechanics.constraints.robot_joints import body_frame
 from cable_sim.mechanics.frames import FixedFrame, RotatingFrame, SpinProfile, SwingProfile
-from cable_sim.mechanics.material import Material, Section
+from cable_sim.mechanics.material import Material
 from cable_sim.mechanics.model import Model
 from cable_sim.mechanics.robot import Link, Robot, RobotError
 from cable_sim.mechanics.robot_model import RobotParts
-from cable_sim.mechanics.trajectory import Trajectory, TrajectoryError, validate_samples
+from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
+                                            validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
 from cable_sim.scene import SceneError
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
@@ -58,7 +59,7 @@ def make_cable(scene):
                          c.curvature)]
     chains += [ChainShape(d.length, d.elements, d.origin, d.axis, d.width_direction,
                           d.curvature) for d in scene.cables]
-    return Cable(chains, c.element, Section(c.width, c.height),
+    return Cable(chains, c.element, scene.section_spec,
                  Material(c.youngs_modulus, c.shear_modulus, c.density), damping=c.damping,
                  kernels=scene.solver.kernels, integration=c.integration)
 
@@ -115,8 +116,8 @@ def make_trajectory(scene, robot, samples=None):
     tr = scene.trajectory
     vel = None
     if samples is not None:
-        t, names, P, vel = samples
-        where = "trajectory"
+        t, names, P, vel = samples[:4]
+        where = samples[4] if len(samples) > 4 else "trajectory"
     elif tr.bag:
         raise SceneError(f"{scene.path}: trajectory.bag = {tr.bag}: bags are read by the "
                          "command line (cable-sim run/life) and passed in as samples")
@@ -132,8 +133,24 @@ def make_trajectory(scene, robot, samples=None):
                          "positions, csv or bag)")
     validate_samples(t, list(names), P, vel, known_joints=set(robot.joint_names),
                      velocity_limits=robot.velocity_limits(), source=where)
-    return Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
-                      tr.interpolation, tr.repeat)
+    _check_magnitudes(np.asarray(t, float), np.asarray(P, float), tr.repeat, where)
+    traj = Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
+                      resolve_interpolation(tr.interpolation, t), tr.repeat, source=where)
+    return traj
+
+
+def _check_magnitudes(t, P, repeat, where):
+    """Times and positions a run can step through (the schema's bounds for files and bags)."""
+    from cable_sim.scene.sections import MAX_TIME
+    span = float(t[-1] - t[0]) * repeat
+    if not span <= MAX_TIME or not np.abs(t).max() <= MAX_TIME:
+        raise TrajectoryError(f"{where}: times up to {np.abs(t).max():.3g} s ({span:.3g} s with "
+                              f"the repeats) exceed {MAX_TIME:g} s of simulated time")
+    big = np.argwhere(~(np.abs(P) <= 1e6))
+    if big.size:
+        i, j = big[0]
+        raise TrajectoryError(f"{where}: sample {i} (t={t[i]:g} s): position {P[i, j]:.3g} is "
+                              "beyond 1e6 (rad or m)")
 
 
 def build(scene, trajectory_samples=None, trajectory=None):
@@ -249,22 +266,30 @@ def attachments(scene, parts, cable, q0):
 
 
 def junctions(scene, cable, q0, offset):
-    """Dummy bodies, their initial coordinates and constraints for ``[[cable_joints]]``:
-    each joins two chain ends through a small rigid body bracket-jointed to both (the
-    paper's cable-to-cable coupling); the ends must coincide in the reference shape."""
+    """Bodies, their initial coordinates and constraints for ``[[cable_joints]]``.
+
+    With section vectors (ancf3243, ancf3333) each joint is the paper's coupling: a small
+    rigid body bracket-jointed to both ends.  Without them (ancf_cable) a body's twist would
+    be a free mechanism, so the two ends are tied directly: equal positions and equal
+    tangents (the joined cable is one smooth cable there).  The ends must coincide in the
+    reference configuration.
+    """
     src = scene.path
     bodies, q_parts, cons = [], [], []
+    with_body = cable.has_vector("r_y")
     for i, j in enumerate(scene.cable_joints):
         oa, ob = cable.node_offset(*j.a), cable.node_offset(*j.b)
-        ra, rb = q0[oa: oa + 3], q0[ob: ob + 3]
-        gap = float(np.linalg.norm(ra - rb))
+        gap = float(np.linalg.norm(q0[oa: oa + 3] - q0[ob: ob + 3]))
         if gap > 1e-9:
             raise SceneError(f"{src}: cable_joints[{i}]: the two ends are {gap:.3g} m apart in "
                              "the reference configuration; they must coincide")
+        if not with_body:
+            cons.append(node_tie(cable, oa, ob, f"cable_joint{i}"))
+            continue
         R = _junction_axes(cable, q0, oa)
         body = NaturalBody(f"junction{i}", j.mass, j.inertia * np.eye(3), offset=offset)
         bodies.append(body)
-        q_parts.append(NaturalBody.coordinates(ra, R))
+        q_parts.append(NaturalBody.coordinates(q0[oa: oa + 3], R))
         offset += 12
     qfull = np.concatenate([q0] + q_parts) if q_parts else q0
     for i, (j, body) in enumerate(zip(scene.cable_joints, bodies)):
@@ -272,8 +297,7 @@ def junctions(scene, cable, q0, offset):
         cons.append(body_frame(body.offset, f"{body.name}.frame"))
         for side in ("a", "b"):
             off = cable.node_offset(*getattr(j, side))
-            con = bracket(anchor, cable, off, qfull, 0.0, f"cable_joint{i}.{side}")
-            cons.append(con)
+            cons.append(bracket(anchor, cable, off, qfull, 0.0, f"cable_joint{i}.{side}"))
     return bodies, q_parts, cons
 
 

@@ -15,8 +15,10 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
+from cable_sim.runs.observers import StateBlock, StrainGuard, observe
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.fused import advance, program_for
 from cable_sim.solvers.generalized_alpha import State
 from cable_sim.solvers.statics import solve_static
 
@@ -35,7 +37,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
     at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
     md = sim.model
-    st = installed_state(scene, sim)
+    guard = StrainGuard(sim.cable, scene.solver.max_strain)
+    st = _installed(scene, sim)
     newton = st.newton_iterations
     if scene.load.release:
         # the installed state carried the tip force; the motion starts without it
@@ -44,10 +47,12 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     max_phi = float(np.max(np.abs(md.phi(st.q, 0.0)), initial=0.0))
     if not scene.dynamic:
         state = State(0.0, st.q, np.zeros(md.n), np.zeros(md.n), np.zeros(md.n), st.lam)
+        guard(sim, state, force=True)
         for ob in observers:
             ob(sim, state)
     else:
         state = sim.stepper.initial_state(st.q, sim.v0, 0.0)
+        guard(sim, state, force=True)
         for ob in observers:
             ob(sim, state)
         dt = scene.solver.dt
@@ -58,16 +63,31 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                              f"step of solver.dt = {dt:g} s")
         every = scene.solver.output_every
         prog = Progress(duration, "s simulated", label, enabled=progress)
-        for k in range(1, n_steps + 1):
-            state = sim.stepper.step(state, dt)
+        program = program_for(sim.stepper)
+        k = 0
+        rows = []
+        while k < n_steps:
+            if program is not None:
+                # many steps in one compiled call, handed to the observers as a block
+                nb = min(BLOCK, n_steps - k)
+                state, (T, Q, V, L) = advance(sim.stepper, program, state, dt, nb)
+                block = StateBlock(T, Q, V, L)
+            else:
+                nb = 1
+                state = sim.stepper.step(state, dt)
+                rows.append(state)
             max_phi = max(max_phi, sim.stepper.last_phi)
             if not np.all(np.isfinite(state.q)):
                 raise SolverError(f"non-finite coordinates at t={state.t:.6g} s")
-            for ob in every_step:
-                ob(sim, state)
-            if k % every == 0 or k == n_steps:
-                for ob in at_output:
-                    ob(sim, state)
+            k += nb
+            if program is None:
+                if len(rows) < BLOCK and k < n_steps:
+                    prog.update(state.t)
+                    continue
+                block, rows = _block(rows), []
+            steps_ = np.arange(k - len(block.t) + 1, k + 1)
+            keep = (steps_ % every == 0) | (steps_ == n_steps)
+            _flush(sim, block, keep, every_step, at_output, guard, last=k == n_steps)
             prog.update(state.t)
         prog.close()
         steps, t_end = n_steps, state.t
@@ -81,11 +101,74 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "newton_iterations": int(newton),
         "tip_position_m": sim.tip(state.q).tolist(),
         "max_constraint_violation": max_phi,
+        "peak_strain": guard.peak,
+        "warnings": strain_warnings(guard.peak),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
                    "linear": "sparse" if md.sparse else "dense"},
     }
     return summary, sim, state
+
+
+#: Steps handed to the observers at once.
+BLOCK = 256
+
+
+def _block(states):
+    return StateBlock(np.array([s.t for s in states]), np.array([s.q for s in states]),
+                      np.array([s.v for s in states]), np.array([s.lam for s in states]))
+
+
+def _flush(sim, block, keep, every_step, at_output, guard, last):
+    """Observers' share of a block of steps: every step, or the output steps (``keep``)."""
+    for ob in every_step:
+        observe(ob, sim, block)
+    if keep.any():
+        out = block if keep.all() else StateBlock(block.t[keep], block.q[keep], block.v[keep],
+                                                   block.lam[keep])
+        guard.observe(sim, out, force=last)
+        for ob in at_output:
+            observe(ob, sim, out)
+
+
+def strain_warnings(peak):
+    """The summary's warnings about the run's largest strain (empty when small)."""
+    if peak["value"] <= peak["small_strain_limit"]:
+        return []
+    return [f"peak strain {peak['value']:.3g} at {peak['point']} (t = {peak['t']:.4g} s) is "
+            f"beyond small strain ({peak['small_strain_limit']:g}): the St. Venant-Kirchhoff "
+            "material is a small-strain model; read the results as indicative"]
+
+
+def free_joints(sim):
+    """Joints of the robot that the trajectory does not drive (free: no spring or damper)."""
+    if sim.robot is None or sim.trajectory is None:
+        return []
+    return [jn for jn in sim.robot.robot.joint_names if jn not in sim.trajectory.names]
+
+
+def _installed(scene, sim):
+    """The installed state; a failure caused by a free joint names it (bad input)."""
+    import warnings
+    with warnings.catch_warnings():
+        # a singular tangent is reported as the solver's one-line error, not as warnings
+        warnings.simplefilter("ignore")
+        try:
+            return installed_state(scene, sim)
+        except SolverError as exc:
+            free = free_joints(sim)
+            n = sim.cable.n_elements
+            if not free and n > 100:
+                raise SolverError(f"{exc}; with {n} elements the static solver's tolerance "
+                                  "meets the round-off of the tangent (a few hundred elements "
+                                  "is its limit): use fewer elements") from None
+            if not free:
+                raise
+            raise SceneError(
+                f"{scene.path}: the trajectory does not drive joint(s) {', '.join(free)} "
+                f"({getattr(sim.trajectory, 'source', 'trajectory')} drives "
+                f"{', '.join(sim.trajectory.names) or 'none'}): a free joint has no spring or "
+                f"damper, so the cable has no installed state ({exc}); drive it") from None
 
 
 def installed_state(scene, sim):
@@ -101,7 +184,8 @@ def installed_state(scene, sim):
     nv = md.cable.coords_per_node
     hold = NodeClamp(i, md.cable.element.vectors, q_hold[i: i + nv], FixedFrame(), 0.0,
                      "position", "hold", Role("hold", node=i))
-    held = Model(md.cable, md.q0, md.constraints + [hold], md.loads, md.parts)
+    held = Model(md.cable, md.q0, md.constraints + [hold], md.loads, md.parts,
+                 force_elements=md.force_elements)
     st = solve_static(held, t=0.0, first_increment=0.1)
     st.lam = st.lam[: md.m]
     return st

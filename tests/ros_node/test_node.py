@@ -23,7 +23,14 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SCENE = REPO_ROOT / "scenes" / "paper_robot.toml"
 OVERRIDES = ["trajectory.repeat=1"]
-POINTS = [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]
+PAPER_POINTS = [f"elem{e}_{s}" for e in (1, 2, 3) for s in ("top", "bottom")]
+
+
+def scene_point_names():
+    """The paper scene's points of interest (its Table 3 points, then the default ones)."""
+    from cable_sim.runs.life import scene_points
+    from cable_sim.scene import load_scene
+    return [p.name for p in scene_points(load_scene(SCENE, OVERRIDES))]
 T0 = 1.0
 
 
@@ -51,6 +58,7 @@ def test_point_array_is_labelled_one_value_per_point():
     the padding at the front; here one dimension of P points."""
     from ros_node.messages import point_array, point_names
 
+    POINTS = PAPER_POINTS
     msg = point_array(np.arange(6.0) * 1e-3, POINTS)
     (dim,) = msg.layout.dim
     assert (dim.label, dim.size, dim.stride) == (",".join(POINTS), 6, 6)
@@ -380,7 +388,7 @@ def test_bad_input_is_survived_explained_and_counted(make_node, capfd, case):
     assert quiet.level == DiagnosticStatus.OK  # nothing new since the last report
     stamp = next(m for m in msgs["markers"].markers if m.ns == "cable").header.stamp
     assert (stamp.sec, stamp.nanosec) == (1, 90_000_000)  # the last sample's, exactly
-    assert np.all(np.isfinite(msgs["strain"].data)) and len(msgs["damage"].data) == 6
+    assert np.all(np.isfinite(msgs["strain"].data)) and len(msgs["damage"].data) == len(scene_point_names())
     fatigue = next(s for s in diag.status if s.name == FATIGUE_STATUS)
     assert math.isfinite(float(_values(fatigue)["damage"]))
     err = capfd.readouterr().err
@@ -455,7 +463,7 @@ def test_services_save_and_reset_the_damage(make_node, tmp_path):
     assert res.success, res.message
     data = json.loads(state.read_text())
     assert data["operating_time_s"] == pytest.approx(node.live.operating_time())
-    assert data["points"] == POINTS
+    assert data["points"] == scene_point_names()
     res = on_reset_damage(node, Trigger.Request(), Trigger.Response())
     assert res.success
     assert json.loads(state.read_text())["operating_time_s"] == 0.0
@@ -529,10 +537,10 @@ def test_outputs_and_diagnostics_reach_a_subscriber(make_node, ros_node, spin_un
         th.join(5)
         executor.shutdown()
     assert all(s[0] == 1 for s in stamps())  # the unstamped sample fell in line
-    assert point_names(got["strain"][-1]) == POINTS
-    assert got["names"][-1].data == ",".join(POINTS)
+    assert point_names(got["strain"][-1]) == scene_point_names()
+    assert got["names"][-1].data == ",".join(scene_point_names())
     assert "[[links]]" in got["scene"][-1].data
-    assert got["points"][-1].width == 6 and got["points"][-1].header.frame_id == "world"
+    assert got["points"][-1].width == len(scene_point_names()) and got["points"][-1].header.frame_id == "world"
     names = {s.name for s in got["diag"][-1].status}
     assert names == {"cable_sim: fatigue", "cable_sim: solver", "cable_sim: planned trajectory"}
     h = node.live.health
@@ -565,8 +573,8 @@ def test_lookahead_life_equals_run_job_and_bad_trajectories_are_reported(make_no
     out = node.run_lookahead(_trajectory_msg(["shoulder"], t, pos))
     ref = run_job(load_scene(SCENE, OVERRIDES + ["solver.error_estimate=none"]),
                   trajectory_samples=(np.array(t), ["joint_1"], np.array(pos), None))
-    assert point_names(out) == POINTS
-    expected = [ref.summary["life_repeats"][p]["goodman"] for p in POINTS]
+    assert point_names(out) == scene_point_names()
+    expected = [ref.summary["life_repeats"][p]["goodman"] for p in scene_point_names()]
     # the same samples up to the message's integer nanoseconds: equal to rounding
     np.testing.assert_allclose(out.data, expected, rtol=1e-9)
     status = next(s for s in node.diagnostics_message().status if s.name == LOOKAHEAD_STATUS)

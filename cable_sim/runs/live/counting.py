@@ -1,19 +1,20 @@
 """Counting cable states into fatigue damage, with the guard that keeps a diverged model
 out of it.
 
-Each state's strain tensors at the points of interest come from the element's strain
-operator; stresses and the counted quantity from ``cable_sim.mechanics.strain``, for a
-block of states at once (one batched evaluation; the rainflow count does not depend on
-the blocks). A state whose strain is not finite, or beyond ``STRAIN_GUARD``, is a diverged
-model: it and the states after it in the block are not counted.
+The strain, stress and counted quantity at the points of interest come from the offline
+runs' evaluator (``cable_sim.mechanics.strain.PointEvaluator``, with the scene's strain
+recovery: a supported end's strain from the support's reaction, which needs each state's
+multipliers, velocities and time), for a block of states at once (one batched evaluation;
+the rainflow count does not depend on the blocks). A state whose strain is not finite, or
+beyond ``STRAIN_GUARD``, is a diverged model: it and the states after it in the block are
+not counted.
 """
 
 import numpy as np
 
 from cable_sim.fatigue.accumulator import DamageAccumulator
-from cable_sim.mechanics.strain import counted_quantities, stress_from_strain
-from cable_sim.runs.life import make_curve, material
-from cable_sim.runs.live.shape import point_arrays
+from cable_sim.mechanics.strain import PointEvaluator
+from cable_sim.runs.life import make_curve, material, strain_recovery
 
 __all__ = ["STRAIN_GUARD", "StateCounter"]
 
@@ -23,20 +24,19 @@ STRAIN_GUARD = 1.0
 
 
 class StateCounter:
-    """Damage of the points of interest from cable states as the model steps.
+    """Damage of the points of interest from the model's states as it steps.
 
     Parameters
     ----------
-    element : cable_sim.mechanics.elements.base.Element
-        The cable's mesh.
+    scene : cable_sim.scene.Scene
+    sim : cable_sim.runs.build.Simulation
     points : list of cable_sim.mechanics.strain.Point
-    fatigue : cable_sim.scene.sections.FatigueSpec
     """
 
-    def __init__(self, element, points, fatigue):
-        self.element, self.fat = element, fatigue
+    def __init__(self, scene, sim, points):
+        self.fat = scene.fatigue
         self.n_points = len(points)
-        self._strain = element.strain_operator(*point_arrays(points))
+        self.evaluator = PointEvaluator(sim.cable, points, strain_recovery(scene), sim.model)
         self.damage = self.fresh()
 
     def fresh(self):
@@ -45,8 +45,8 @@ class StateCounter:
         return DamageAccumulator(self.n_points, make_curve(fat), fat.methods, material(fat),
                                  fat.hysteresis)
 
-    def count(self, qs):
-        """Count the cable states ``qs`` (K, n_cable).
+    def count(self, q, lam, v, t):
+        """Count the states ``q`` (K, n), ``lam`` (K, m), ``v`` (K, n) at times ``t`` (K,).
 
         Returns
         -------
@@ -58,9 +58,7 @@ class StateCounter:
             ``strain`` (axial), ``stress`` (axial, Pa), ``counted`` (scaled) per point of
             the last counted state.
         """
-        el = self.element
-        eps = np.stack([self._strain(el.element_vectors(q)) for q in qs])
-        qty = counted_quantities(eps, stress_from_strain(eps, el.material))
+        _, _, qty = self.evaluator.evaluate(q, lam, v, t)
         counted = qty[self.fat.quantity] * self.fat.stress_factor
         axial = qty["axial_strain"]
         fit = (np.all(np.isfinite(counted), axis=1) & np.all(np.isfinite(axial), axis=1)
@@ -73,8 +71,8 @@ class StateCounter:
             except ValueError as exc:
                 n, why = 0, f"not counted: {exc}"
         if n < len(fit) and not why:
-            why = (f"strain at the points is {axial[n].max():.3g} (not finite or beyond "
-                   f"{STRAIN_GUARD:g}): the model diverged; not counted")
+            why = (f"strain at the points is {np.abs(axial[n]).max():.3g} (not finite or "
+                   f"beyond {STRAIN_GUARD:g}): the model diverged; not counted")
         last = None
         if n:
             last = {"strain": axial[n - 1].copy(), "stress": qty["axial_stress"][n - 1].copy(),

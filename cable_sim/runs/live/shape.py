@@ -16,7 +16,7 @@ def point_arrays(points):
 
 def centreline_points(cab, k, per_element):
     """Top-surface points (z = +h/2) at the centre line's ``k`` points."""
-    h = cab.element.height
+    h = 2.0 * cab.element.section.extent_z
     out = []
     for shape_start, shape in zip(np.cumsum([0] + [s.elements for s in cab.shapes]),
                                   cab.shapes):

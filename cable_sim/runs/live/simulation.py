@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cable_sim.mechanics.strain import PointEvaluator, stress_from_strain
+from cable_sim.mechanics.strain import stress_from_strain
 from cable_sim.runs.build import build, make_robot
 from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
@@ -68,6 +68,11 @@ class _Sample:
     restart: str = ""   # and its restart kind if confirmed
     why: str = ""
     tau: float = 0.0    # filtered time, s
+
+
+def _record(st):
+    """What counting needs of a solver state, copied: ``(q, lam, v, t)``."""
+    return st.q.copy(), st.lam.copy(), st.v.copy(), st.t
 
 
 class LiveSimulation:
@@ -110,6 +115,7 @@ class LiveSimulation:
         self._stamped, self._lost_before = True, 0
         self.operating_s = self.idle_s = 0.0
         self._latest, self._qbuf = None, []
+        self._installed = None       # (pose, static coordinates) of the last install
         self._warm()
 
     # --- set-up -----------------------------------------------------------------------------
@@ -123,23 +129,46 @@ class LiveSimulation:
         self.sim = build(self.scene, trajectory=LiveTrajectory(self.joints, 0.0, q0))
         cab = self.sim.cable
         self._ncab = cab.n
-        PointEvaluator(cab, self.points)  # checks the points against the mesh
         el = cab.element
-        self.counter = StateCounter(el, self.points, self.fat)
+        self.counter = StateCounter(self.scene, self.sim, self.points)  # checks the points
         k = cab.n_elements * SHAPE_PER_ELEMENT + len(cab.shapes)
-        self._shape_strain = el.strain_operator(*point_arrays(centreline_points(cab, k, SHAPE_PER_ELEMENT)))
+        self._shape_strain = el.strain_operator(
+            *point_arrays(centreline_points(cab, k, SHAPE_PER_ELEMENT)))
         self._install(0.0)
         for _ in range(WARM_STEPS):
             self.state = self.sim.stepper.step(self.state, self.dt)
         scratch, self.counter.damage = self.counter.damage, self.counter.fresh()
-        self._observe(np.array([self.state.q[: self._ncab]] * 3))
+        self._observe([_record(self.state)] * 3)
         self.snapshot()
         self.counter.damage = scratch
         self._latest = None
         self._t_warm = self.state.t
 
-    def _install(self, t):
-        st = solve_static(self.sim.model, t=t)
+    def _install(self, t, pose=None):
+        """The installed (static) state at ``t`` with the trajectory holding ``pose``; a
+        pose far from the last installed one is reached by continuation (intermediate
+        poses, each solved from the previous solution, at distinct times just before
+        ``t``), where Newton from the stress-free reference would not converge."""
+        md, traj = self.sim.model, self.sim.trajectory
+        pose = traj.q[-1] if pose is None else np.asarray(pose, float)
+        try:
+            st = solve_static(md, t=t)
+        except SolverError:
+            if self._installed is None:
+                raise
+            p0, q_prev = self._installed
+            for n in (8, 32, 128):
+                try:
+                    for k in range(1, n + 1):
+                        tk = t - (n - k) * 1e-7
+                        traj.reset(tk, p0 + (pose - p0) * k / n)
+                        st = solve_static(md, q0=q_prev if k == 1 else st.q, t=tk)
+                    break
+                except SolverError:
+                    if n == 128:
+                        traj.reset(t, pose)
+                        raise
+        self._installed = (pose.copy(), st.q.copy())
         self.state = self.sim.stepper.initial_state(st.q, None, t)
 
     # --- input ------------------------------------------------------------------------------
@@ -208,7 +237,7 @@ class LiveSimulation:
                 self.clock.commit(p)
             return self._reject(exc.kind, str(exc))
         if self._last is None:
-            return self._begin(_Sample(s, q, None, tag))
+            return self._guarded(self._begin, _Sample(s, q, None, tag))
         kind, why, v = self._check(p, q)
         if kind == "":
             self._drop_pending()
@@ -218,7 +247,8 @@ class LiveSimulation:
         c = self._pending
         if c is not None and self._follows(c, s, q):
             self._pending = None
-            self._restart_at(c)
+            if self._guarded(self._restart_at, c) == "install_failed":
+                return "install_failed"
             p = self.clock.propose(s)
             kind, why, v = self._check(p, q)
             if kind:
@@ -246,6 +276,19 @@ class LiveSimulation:
             traj.t[-1] = T
         if self._tags and self._tags[-1][0] == T_old:
             self._tags[-1] = (T, self._tags[-1][1])
+
+    def _guarded(self, start, c):
+        """Run ``_begin`` or ``_restart_at``; when the installed state cannot be found at
+        the sample's pose, count a solver failure and start again at the next sample."""
+        try:
+            return start(c)
+        except SolverError as exc:
+            h = self.health
+            h.restarts["solver_failure"] += 1
+            h.last_error = f"no installed state at the pose {c.q.tolist()}: {exc}"
+            self._last, self._pending = None, None
+            self.clock = SampleClock(self.max_gap)
+            return "install_failed"
 
     def _check(self, p, q):
         """``(kind, why, velocity)`` of a sample (time proposal ``p``, positions ``q``)
@@ -296,7 +339,7 @@ class LiveSimulation:
 
     def _begin(self, c):
         """The first sample: install the cable at its pose, one step after the warm-up."""
-        T = self._t_warm + self.dt
+        T = max(self._t_warm, self.state.t) + self.dt  # after any time the model has seen
         self._offset = c.s - T
         self.clock.commit(self.clock.propose(c.s))
         self._last = _Sample(c.s, c.q, None, tau=c.s)
@@ -327,10 +370,10 @@ class LiveSimulation:
             self.counter.damage.close_residue()
         self.sim.trajectory.reset(T, q)
         self.sim.stepper.forget_factorization()
-        self._install(T)
+        self._install(T, q)
         self._tags.clear()
         self._tags.append((T, tag))
-        self._observe(self.state.q[None, : self._ncab])
+        self._observe([_record(self.state)])
 
     # --- stepping ---------------------------------------------------------------------------
     def flush(self):
@@ -345,7 +388,7 @@ class LiveSimulation:
             return
         h = self.health
         t0 = time.perf_counter()
-        qs = np.empty((n, self._ncab))
+        states = []
         done, failure = 0, ""
         try:
             for i in range(n):
@@ -354,7 +397,7 @@ class LiveSimulation:
                     failure = f"non-finite coordinates at t = {st.t:.6g} s"
                     break
                 self.state = st
-                qs[i] = st.q[: self._ncab]
+                states.append(_record(st))
                 done += 1
         except SolverError as exc:
             failure = f"solver failure: {exc}"
@@ -362,9 +405,9 @@ class LiveSimulation:
         if done:
             self.operating_s += done * self.dt
             h.steps += done
-            self._qbuf.append(qs[:done])
+            self._qbuf += states
             self._qbuf_t = self.state.t
-            if failure or sum(len(b) for b in self._qbuf) >= COUNT_BATCH:
+            if failure or len(self._qbuf) >= COUNT_BATCH:
                 guard = self._count_buffered(timed=False)
                 if guard and not failure:
                     failure, kind = guard, "model_guard"
@@ -377,9 +420,8 @@ class LiveSimulation:
         if not self._qbuf:
             return ""
         t0 = time.perf_counter()
-        qs = np.concatenate(self._qbuf) if len(self._qbuf) > 1 else self._qbuf[0]
-        self._qbuf = []
-        why = self._observe(qs, self._qbuf_t)
+        states, self._qbuf = self._qbuf, []
+        why = self._observe(states, self._qbuf_t)
         if timed:
             self.health.wall_s += time.perf_counter() - t0
             if why:
@@ -397,12 +439,13 @@ class LiveSimulation:
         self._offset += traj.t[-1] - T  # later samples keep their spacing after T
         self._reinstall(T, traj.q[-1], tag)
 
-    def _observe(self, qs, t_end=None):
-        """Count the cable states ``qs`` (K, n_cable) of the steps up to ``t_end`` (the
+    def _observe(self, states, t_end=None):
+        """Count the model states ``(q, lam, v, t)`` of the steps up to ``t_end`` (the
         current time when None); returns why a state was not fit to count, or ``""``."""
-        n, why, last = self.counter.count(qs)
+        q, lam, v, t = (np.stack(x) for x in zip(*states))
+        n, why, last = self.counter.count(q, lam, v, t)
         if n:
-            T = (self.state.t if t_end is None else t_end) - (len(qs) - n) * self.dt
+            T = (self.state.t if t_end is None else t_end) - (len(states) - n) * self.dt
             # a state belongs to the newest sample within half a step of it
             while len(self._tags) > 1 and self._tags[1][0] <= T + 0.5 * self.dt:
                 self._tags.popleft()
@@ -460,7 +503,8 @@ class LiveSimulation:
                 "poi_xyz": el.positions_at(X, e, xi, y, z),
                 "links": self.sim.robot.link_segments(q, self.state.t),
                 "link_names": list(self.sim.robot.robot.order),
-                "point_names": list(self.point_names)}
+                "point_names": list(self.point_names),
+                "thickness": 2.0 * el.section.extent_z}
 
     def lag(self):
         """Model seconds from the state counted last to the newest accepted sample (one
