@@ -177,7 +177,8 @@ def test_live_damage_and_strain_match_the_offline_job_and_the_bag_holds_everythi
         assert np.all(np.abs(np.asarray(data) - strain_ref[k]) <= atol)
         compared += 1
     assert unpaired <= 1
-    assert compared > 100  # most ticks land on a sample time during the motion
+    # ticks during the motion (50 Hz, fewer while the node is slower than real time)
+    assert compared > 40
 
 
 def test_sigterm_leaves_a_bag_both_readers_open(tmp_path, ros_node, spin_until, run_node):

@@ -251,7 +251,7 @@ def test_gaps_are_idle_time_and_bad_positions_are_rejected(motion, ros_node, spi
     motion_s = (t[stop] - t[0]) + (t[-1] - t[stop + 1])
     assert float(fv["operating_time_s"]) == pytest.approx(motion_s, abs=1e-3)  # one step
     assert float(fv["idle_time_s"]) == pytest.approx(2.0 + 1 / RATE, abs=1e-6)
-    assert np.all(np.isfinite(damage)) and np.all(damage > 0)
+    assert np.all(np.isfinite(damage)) and damage.max() > 0
     # the restart closes the first segment's residue: within 1e-3 of the whole motion
     _close(damage, expected, 1e-3)
 

@@ -7,8 +7,8 @@ series, and this filter gives each sample the time it is placed at.
 
 The rule for a sample's raw time ``s`` (one rule for stamped and unstamped streams):
 its header stamp; a sample without one (stamp 0) takes the previous sample's raw time plus
-the interval between their receive times (the node's clock), and the first sample of a
-stream without stamps its receive time. So an unstamped stream runs on the receive clock
+the interval between their receive times (the node's clock; at most one period after a
+stamped sample), and the first sample of a stream without stamps its receive time. So an unstamped stream runs on the receive clock
 and one unstamped sample among stamped ones falls in line with them.
 
 The filter is an alpha-beta tracker of a sample clock with period ``P`` (Brookner,
@@ -92,6 +92,7 @@ class SampleClock:
         self.jitter = 0.0              # mean |innovation|, s
         self.n = 0                     # samples since the last reset
         self._recv = None              # receive time of the last sample (unstamped rule)
+        self._stamped = False          # whether the last sample had a stamp
         self._lost_banked = 0
         self._n_period = 1
         self._p_fit = None             # grid period fitted over the loss count's window
@@ -102,20 +103,24 @@ class SampleClock:
         """The raw time of a sample (see :meth:`peek_raw_time`); the next one is timed
         from this sample's receive time."""
         s = self.peek_raw_time(stamp, receive_time)
-        self._recv = receive_time
+        self._recv, self._stamped = receive_time, stamp is not None
         return s
 
     def peek_raw_time(self, stamp, receive_time):
         """The raw time a sample would have: its stamp, or (stamp None) the previous raw
-        time plus the receive-time interval (at least 1 us), or the receive time for the
-        first sample; nothing changes."""
+        time plus the receive-time interval (at least 1 us; at most one period when the
+        previous sample was stamped), or the receive time for the first sample; nothing
+        changes."""
         if stamp is not None:
             return float(stamp)
         if receive_time is None:
             raise ValueError("a sample without a stamp needs its receive time")
         if self.s is None or self._recv is None:
             return float(receive_time)
-        return self.s + max(receive_time - self._recv, 1e-6)
+        d = max(receive_time - self._recv, 1e-6)
+        if self._stamped and self.period:  # among stamped samples: in line with them
+            d = min(d, self.period)
+        return self.s + d
 
     def propose(self, s):
         """Where a sample with raw time ``s`` would go; nothing changes until commit."""

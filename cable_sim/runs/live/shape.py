@@ -3,9 +3,9 @@ strain operator, and the top surface along the centre line (for drawing)."""
 
 import numpy as np
 
-from cable_sim.mechanics.strain import Point
+from cable_sim.mechanics.strain import Point, stress_from_strain
 
-__all__ = ["centreline_points", "point_arrays"]
+__all__ = ["centreline_points", "point_arrays", "snapshot"]
 
 
 def point_arrays(points):
@@ -25,3 +25,26 @@ def centreline_points(cab, k, per_element):
                 out.append(Point("c", shape_start + e, i / per_element, 0.0, 0.5 * h))
         out.append(Point("c", shape_start + shape.elements - 1, 1.0, 0.0, 0.5 * h))
     return out[:k]
+
+
+def snapshot(sim, state, shape_strain, points, per_element):
+    """The state for drawing: centre line (k, 3) with its top-surface strain and stress
+    (k,), the points of interest (P, 3), the robot's link segments (L, 2, 3), all world
+    frame, m; the link and point names and the cable's thickness (m).
+
+    ``shape_strain`` is the element's strain operator at the centre line's top surface.
+    """
+    cab = sim.cable
+    q = state.q
+    el = cab.element
+    X = el.element_vectors(q[: cab.n])
+    eps = shape_strain(X)
+    S = stress_from_strain(eps, el.material)
+    e, xi, y, z = point_arrays(points)
+    return {"shape": cab.centerline(q[: cab.n], per_element),
+            "shape_strain": eps[:, 0, 0].copy(), "shape_stress": S[:, 0, 0].copy(),
+            "poi_xyz": el.positions_at(X, e, xi, y, z),
+            "links": sim.robot.link_segments(q, state.t),
+            "link_names": list(sim.robot.robot.order),
+            "point_names": [p.name for p in points],
+            "thickness": 2.0 * el.section.extent_z}

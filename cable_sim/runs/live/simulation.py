@@ -28,18 +28,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cable_sim.mechanics.strain import stress_from_strain
 from cable_sim.runs.build import build, make_robot
 from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
 from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter
 from cable_sim.runs.live.health import Health
+from cable_sim.runs.live.install import install
 from cable_sim.runs.live.limits import JointLimits
-from cable_sim.runs.live.shape import centreline_points, point_arrays
+from cable_sim.runs.live.shape import centreline_points, point_arrays, snapshot
 from cable_sim.runs.live.state import check_state, fingerprint
 from cable_sim.runs.live.trajectory import LiveTrajectory
 from cable_sim.solvers.errors import SolverError
-from cable_sim.solvers.statics import solve_static
 
 __all__ = ["STRAIN_GUARD", "LiveSimulation"]
 
@@ -145,31 +144,7 @@ class LiveSimulation:
         self._t_warm = self.state.t
 
     def _install(self, t, pose=None):
-        """The installed (static) state at ``t`` with the trajectory holding ``pose``; a
-        pose far from the last installed one is reached by continuation (intermediate
-        poses, each solved from the previous solution, at distinct times just before
-        ``t``), where Newton from the stress-free reference would not converge."""
-        md, traj = self.sim.model, self.sim.trajectory
-        pose = traj.q[-1] if pose is None else np.asarray(pose, float)
-        try:
-            st = solve_static(md, t=t)
-        except SolverError:
-            if self._installed is None:
-                raise
-            p0, q_prev = self._installed
-            for n in (8, 32, 128):
-                try:
-                    for k in range(1, n + 1):
-                        tk = t - (n - k) * 1e-7
-                        traj.reset(tk, p0 + (pose - p0) * k / n)
-                        st = solve_static(md, q0=q_prev if k == 1 else st.q, t=tk)
-                    break
-                except SolverError:
-                    if n == 128:
-                        traj.reset(t, pose)
-                        raise
-        self._installed = (pose.copy(), st.q.copy())
-        self.state = self.sim.stepper.initial_state(st.q, None, t)
+        self.state, self._installed = install(self.sim, t, pose, self._installed)
 
     # --- input ------------------------------------------------------------------------------
     def _joint_vector(self, names, positions):
@@ -487,24 +462,10 @@ class LiveSimulation:
                 "idle_time_s": self.idle_s, "point_names": list(self.point_names)}
 
     def snapshot(self):
-        """The state shown now, for drawing: centre line (k, 3) with its top-surface
-        strain and stress (k,), the points of interest (P, 3), the robot's link segments
-        (L, 2, 3), all world frame, m."""
+        """The state shown now, for drawing (see ``cable_sim.runs.live.shape.snapshot``)."""
         self._count_buffered()
-        cab = self.sim.cable
-        q = self.state.q
-        el = cab.element
-        X = el.element_vectors(q[: self._ncab])
-        eps = self._shape_strain(X)
-        S = stress_from_strain(eps, el.material)
-        e, xi, y, z = point_arrays(self.points)
-        return {"shape": cab.centerline(q[: self._ncab], SHAPE_PER_ELEMENT),
-                "shape_strain": eps[:, 0, 0].copy(), "shape_stress": S[:, 0, 0].copy(),
-                "poi_xyz": el.positions_at(X, e, xi, y, z),
-                "links": self.sim.robot.link_segments(q, self.state.t),
-                "link_names": list(self.sim.robot.robot.order),
-                "point_names": list(self.point_names),
-                "thickness": 2.0 * el.section.extent_z}
+        return snapshot(self.sim, self.state, self._shape_strain, self.points,
+                        SHAPE_PER_ELEMENT)
 
     def lag(self):
         """Model seconds from the state counted last to the newest accepted sample (one
