@@ -46,8 +46,7 @@ __all__ = ["STRAIN_GUARD", "LiveSimulation"]
 SHAPE_PER_ELEMENT = 8
 #: Model steps run at start-up to compile the kernels before the first sample.
 WARM_STEPS = 3
-#: Steps whose states are counted together (one batched strain and stress evaluation;
-#: the count is the same in any batching), unless an output is asked for sooner.
+#: Steps counted together (one batched evaluation; the count is the same in any batching).
 COUNT_BATCH = 50
 
 
