@@ -174,7 +174,7 @@ class CableSimNode(Node):
         self._cond = threading.Condition()
         self._live_lock = threading.RLock()
         self._backlog = collections.deque()
-        self._stop = False
+        self._stop, self._drain_until = False, 0.0
         self._received = self._dropped = self._lost = self._callback_errors = 0
         self._counter_lock = threading.Lock()
         self._logged = set()
@@ -331,8 +331,8 @@ class CableSimNode(Node):
         while True:
             with self._cond:
                 self._cond.wait_for(lambda: self._backlog or self._stop, IDLE_WAIT_S)
-                if self._stop:
-                    return
+                if self._stop and (not self._backlog or time.monotonic() > self._drain_until):
+                    return  # on shutdown the queued samples are fed first (for a while)
                 # a chunk at a time, so the outputs go out between chunks of a backlog
                 batch = [self._backlog.popleft()
                          for _ in range(min(len(self._backlog), MAX_CHUNK))]
@@ -379,14 +379,16 @@ class CableSimNode(Node):
         return lookahead_message(self, msg)
 
     # --- shutdown ---------------------------------------------------------------------------
-    def close(self, timeout=2.0, save=True):
-        """Stop the threads, save the state, close the bag and the worker (idempotent)."""
+    def close(self, timeout=10.0, save=True):
+        """Feed the queued samples (at most ``timeout`` s), stop the threads, save the
+        state, close the bag and the worker (idempotent)."""
         if self._closed:
             return
         self._closed = True
         if hasattr(self, "_cond"):
             with self._cond:
                 self._stop = True
+                self._drain_until = time.monotonic() + timeout
                 self._cond.notify_all()
             deadline = time.monotonic() + timeout
             for th in self._threads:
