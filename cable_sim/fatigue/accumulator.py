@@ -68,7 +68,7 @@ class DamageAccumulator:
         before = copy.deepcopy(self._counter)
         try:
             self._counter.push(x)
-            add = self._increments(self._counter.pop_counted())
+            add = self._per_channel(self._counter.pop_counted_flat())
             if not _finite(add):
                 raise ValueError("damage of the closed cycles is not finite; samples refused")
         except ValueError:
@@ -93,28 +93,24 @@ class DamageAccumulator:
             self._bounded_peak = peak
         return ok
 
-    def _increments(self, cycles):
-        add = {m: np.zeros(self.n_channels) for m in self.methods}
-        for j, cyc in enumerate(cycles):
-            if len(cyc):
-                for m in self.methods:
-                    add[m][j] = cycle_damage(cyc, self.curve, m, **self._mat).sum()
-        return add
+    def _per_channel(self, flat):
+        """Damage per method and channel of ``(cycles (n, 3), channel (n,))``: all channels'
+        cycles in one batched evaluation per method."""
+        cyc, ch = flat
+        if not len(cyc):
+            return {m: np.zeros(self.n_channels) for m in self.methods}
+        return {m: np.bincount(ch, cycle_damage(cyc, self.curve, m, **self._mat),
+                               minlength=self.n_channels) for m in self.methods}
 
-    def _bank(self, cycles):
-        add = self._increments(cycles)
-        for m in self.methods:
-            self._banked[m] += add[m]
+    def _bank(self, flat):
+        for m, d in self._per_channel(flat).items():
+            self._banked[m] += d
 
     def damage(self):
         """Damage so far per method, shape (n_channels,): banked cycles plus the open
         residue as half cycles (later samples may still close it)."""
-        out = {m: v.copy() for m, v in self._banked.items()}
-        for j, cyc in enumerate(self._counter.cycles()):
-            if len(cyc):
-                for m in self.methods:
-                    out[m][j] += cycle_damage(cyc, self.curve, m, **self._mat).sum()
-        return out
+        open_ = self._per_channel(self._counter.cycles_flat())
+        return {m: v + open_[m] for m, v in self._banked.items()}
 
     def get_state(self):
         """Banked damage per method and the counter's state, as plain data."""
@@ -148,5 +144,5 @@ class DamageAccumulator:
     def close_residue(self):
         """Bank the open residue as half cycles and start counting afresh (the history
         was cut: a restart of the model, a clock jump)."""
-        self._bank(self._counter.cycles())
+        self._bank(self._counter.cycles_flat())
         self._counter = StreamingRainflow(self.n_channels, self.hysteresis)

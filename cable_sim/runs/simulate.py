@@ -16,6 +16,7 @@ from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
 from cable_sim.runs.observers import StateBlock, StrainGuard, observe
+from cable_sim.runs.twist import check_twist
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.fused import advance, program_for
@@ -33,6 +34,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     """
     t_start = time.perf_counter()
     sim = build(scene, trajectory_samples)
+    if scene.dynamic:
+        check_twist(scene, sim, run_duration(scene, sim))
     observers = list(observers) + (list(setup(sim)) if setup else [])
     every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
     at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
@@ -70,8 +73,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
             if program is not None:
                 # many steps in one compiled call, handed to the observers as a block
                 nb = min(BLOCK, n_steps - k)
-                state, (T, Q, V, L) = advance(sim.stepper, program, state, dt, nb)
-                block = StateBlock(T, Q, V, L)
+                state, (T, Q, V, L, FC) = advance(sim.stepper, program, state, dt, nb)
+                block = StateBlock(T, Q, V, L, FC)
             else:
                 nb = 1
                 state = sim.stepper.step(state, dt)
@@ -84,7 +87,7 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                 if len(rows) < BLOCK and k < n_steps:
                     prog.update(state.t)
                     continue
-                block, rows = _block(rows), []
+                block, rows = _block(md, rows), []
             steps_ = np.arange(k - len(block.t) + 1, k + 1)
             keep = (steps_ % every == 0) | (steps_ == n_steps)
             _flush(sim, block, keep, every_step, at_output, guard, last=k == n_steps)
@@ -95,7 +98,9 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     summary = {
         "scene": scene.path,
         "kind": scene.scene.kind,
+        # the run alone; run_job and the commands replace run_time_s by what a user waits for
         "run_time_s": time.perf_counter() - t_start,
+        "solve_time_s": time.perf_counter() - t_start,
         "simulated_time_s": t_end,
         "steps": steps,
         "newton_iterations": int(newton),
@@ -114,9 +119,10 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
 BLOCK = 256
 
 
-def _block(states):
+def _block(model, states):
     return StateBlock(np.array([s.t for s in states]), np.array([s.q for s in states]),
-                      np.array([s.v for s in states]), np.array([s.lam for s in states]))
+                      np.array([s.v for s in states]), np.array([s.lam for s in states]),
+                      np.array([model.constraint_forces(s.q, s.t, s.lam) for s in states]))
 
 
 def _flush(sim, block, keep, every_step, at_output, guard, last):
@@ -124,8 +130,7 @@ def _flush(sim, block, keep, every_step, at_output, guard, last):
     for ob in every_step:
         observe(ob, sim, block)
     if keep.any():
-        out = block if keep.all() else StateBlock(block.t[keep], block.q[keep], block.v[keep],
-                                                   block.lam[keep])
+        out = block if keep.all() else block.select(keep)
         guard.observe(sim, out, force=last)
         for ob in at_output:
             observe(ob, sim, out)
