@@ -269,12 +269,15 @@ def test_sigkill_then_restart_resumes_from_the_last_save(motion, tmp_path, ros_n
     mon.wait_for(proc)
     n_first = 300  # 3 s of motion
     mon.send(list(zip(T0 + t[:n_first], q[:n_first])))
-    spin_until(lambda: False, 0.5)
+    spin_until(lambda: False, 1.5)
+    _, fv = mon.fatigue()  # the node's simulated motion, at most 1 s (a report) old
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=20)
     saved = json.loads(state.read_text())
-    sent_s = t[n_first - 1]
-    assert sent_s - 1.0 - 0.2 <= saved["operating_time_s"] <= sent_s
+    simulated = float(fv["operating_time_s"])
+    # lost: at most one save period of what it had simulated (+ the report's age)
+    assert simulated - 1.0 - 1.0 - 0.2 <= saved["operating_time_s"] <= t[n_first - 1]
+    assert saved["operating_time_s"] > 0
     mon.before_start()
     proc = run_node(*args)
     mon.wait_for(proc)
