@@ -326,6 +326,16 @@ class _CounterState:
         return self.out[: self.n_out], self.out_ch[: self.n_out]
 
 
+def load_compiled():
+    """Compile (or load from the cache) the counting kernels now: for a counter that runs
+    for as long as a robot does (the live node), whose pushes are each too short to choose
+    them (``compiled_for``)."""
+    if HAVE_NUMBA:
+        state = _CounterState(1, 0.0, False, compiled=True)
+        state.push(np.array([[0.0], [1.0], [0.0], [1.0]]))
+        state.pending()
+
+
 def _count_kernel(x, h, closed):
     """Count a finite 1-D array with the kernels; returns an (n_cycles, 3) array."""
     # Random loading gives about one cycle per three samples; grow if more.

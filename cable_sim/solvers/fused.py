@@ -4,7 +4,8 @@ A model qualifies when the stepper's fused Newton path does (a cable with a comp
 kernel, dense algebra, linear constraints, no bodies or force elements) and every
 constraint's rows are known here: clamps (``NodeClamp``) and brackets on prescribed frames
 (``FrameBracket``), and node ties.  Frames: fixed, rotating about a fixed axis with a swing or
-spin profile, or robot links driven by a ``Trajectory`` (its piecewise polynomials) through
+spin profile, or robot links driven by a trajectory's piecewise polynomials (``Trajectory``,
+the live one of ``cable_sim.runs.live``) through
 the robot's forward kinematics.  ``advance`` then runs many steps in one compiled call
 (``_stepping_kernels.run_steps``); the per-step Python stepper is the reference it equals
 (tested).
@@ -17,7 +18,6 @@ from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.frames import (FixedFrame, RotatingFrame, SpinProfile,
                                         SwingProfile)
 from cable_sim.mechanics.robot import LinkFrame
-from cable_sim.mechanics.trajectory import Trajectory
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.linear import Factorization
 
@@ -91,8 +91,9 @@ class Program:
             if f is frame:
                 return i
         if isinstance(frame, LinkFrame):
-            if not isinstance(frame.trajectory, Trajectory):
-                raise Unsupported("a live trajectory")
+            if not hasattr(frame.trajectory, "polynomial"):
+                raise Unsupported(f"a trajectory without polynomials "
+                                  f"({type(frame.trajectory).__name__})")
             if self._robot is None:
                 self._robot, self._traj = frame.robot, frame.trajectory
             elif frame.robot is not self._robot or frame.trajectory is not self._traj:
@@ -147,6 +148,11 @@ class Program:
                 jtype[i] = 2 if ln.joint_type == "prismatic" else 1
                 col[i] = traj.names.index(ln.joint)
         return parent, origin, Ro, axis, jtype, col, rb.base_origin.astype(float), np.eye(3)
+
+    def refresh_trajectory(self):
+        """Re-read the trajectory's polynomials (a live one grows as samples arrive)."""
+        if self._traj is not None:
+            self.traj = self._traj_arrays()
 
     def _traj_arrays(self):
         breaks, coef = self._traj.polynomial()

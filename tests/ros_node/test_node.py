@@ -407,15 +407,21 @@ def test_gap_and_solver_failure_restart_once_each(make_node, monkeypatch):
     for i in range(3):  # 2 s later: a gap
         _good(node, 2.2 + 0.01 * i)
     assert node.wait_idle(30)
-    original = node.live.sim.stepper.step
+    from cable_sim.runs.live import simulation
+
+    original, compiled = node.live.sim.stepper.step, simulation.advance
     calls = [0]
 
-    def failing(state, dt):
-        calls[0] += 1
-        if calls[0] == 1:
-            raise SolverError("Newton did not converge (injected)")
-        return original(state, dt)
-    monkeypatch.setattr(node.live.sim.stepper, "step", failing)
+    def failing(step):
+        def wrapped(*args):
+            calls[0] += 1
+            if calls[0] == 1:
+                raise SolverError("Newton did not converge (injected)")
+            return step(*args)
+        return wrapped
+    # the per-step stepper and the compiled loop (the one this scene uses)
+    monkeypatch.setattr(node.live.sim.stepper, "step", failing(original))
+    monkeypatch.setattr(simulation, "advance", failing(compiled))
     for i in range(3, 8):
         _good(node, 2.2 + 0.01 * i)
     assert node.wait_idle(30)

@@ -116,15 +116,17 @@ class Monitor:
             self.spin_until(lambda: time.monotonic() >= t0 + k / rate, 1.0)
             self.pub.publish(msg)
 
-    def settle(self, quiet_s=1.5, timeout=60):
-        """Wait until the damage output stops changing (the node caught up)."""
+    def settle(self, quiet_s=2.5, timeout=90):
+        """Wait until the damage output and the simulated time stop changing (the node
+        caught up: the damage alone can stay put for seconds between closed cycles)."""
         deadline = time.monotonic() + timeout
         last, since = None, time.monotonic()
         while time.monotonic() < deadline:
             self.spin_until(lambda: False, 0.1)
             now = list(self.damage[-1].data) if self.damage else None
-            if now != last:
-                last, since = now, time.monotonic()
+            simulated = self.fatigue()[1].get("operating_time_s") if self.diag else None
+            if (now, simulated) != last:
+                last, since = (now, simulated), time.monotonic()
             elif now is not None and time.monotonic() - since > quiet_s:
                 return np.array(now)
         raise AssertionError("the node's damage never settled")

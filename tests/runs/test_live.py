@@ -22,6 +22,7 @@ from cable_sim.fatigue.streaming import StreamingRainflow
 from cable_sim.mechanics.trajectory import Trajectory
 from cable_sim.runs.job import run_job
 from cable_sim.runs.live import LiveSimulation, SampleClock
+from cable_sim.runs.live import simulation
 from cable_sim.scene import load_scene
 
 SCENE = Path(__file__).resolve().parents[2] / "scenes" / "paper_robot.toml"
@@ -235,16 +236,26 @@ def test_a_diverged_state_restarts_and_is_not_counted(motion, monkeypatch):
         live.feed(*f)
     before = _damage(live).copy()
     original = live.sim.stepper.step
+    compiled = simulation.advance
+    assert live._program is not None  # the compiled loop steps this scene
 
     def poisoned(state, dt):
         st = original(state, dt)
         st.q = st.q.copy()
         st.q[5] = math.inf
         return st
+
+    def poisoned_loop(stepper, program, state, dt, n):
+        state, (T, Q, V, L, FC) = compiled(stepper, program, state, dt, n)
+        Q = Q.copy()
+        Q[:, 5] = math.inf
+        return state, (T, Q, V, L, FC)
     monkeypatch.setattr(live.sim.stepper, "step", poisoned)
+    monkeypatch.setattr(simulation, "advance", poisoned_loop)
     live.feed(T0 + t[100], ["joint_1"], q[100])
     live.feed(T0 + t[101], ["joint_1"], q[101])
     monkeypatch.setattr(live.sim.stepper, "step", original)
+    monkeypatch.setattr(simulation, "advance", compiled)
     for f in _feeds(t[102:200], q[102:200]):
         live.feed(*f)
     assert live.health.restarts["model_guard"] == 1

@@ -45,8 +45,9 @@ class StateCounter:
         return DamageAccumulator(self.n_points, make_curve(fat), fat.methods, material(fat),
                                  fat.hysteresis)
 
-    def count(self, q, lam, v, t):
-        """Count the states ``q`` (K, n), ``lam`` (K, m), ``v`` (K, n) at times ``t`` (K,).
+    def count(self, q, lam, v, t, fc=None):
+        """Count the states ``q`` (K, n), ``lam`` (K, m), ``v`` (K, n) at times ``t`` (K,)
+        (``fc`` (K, model.n_forces): their constraints' forces, when known).
 
         Returns
         -------
@@ -58,7 +59,7 @@ class StateCounter:
             ``strain`` (axial), ``stress`` (axial, Pa), ``counted`` (scaled) per point of
             the last counted state.
         """
-        _, _, qty = self.evaluator.evaluate(q, lam, v, t)
+        _, _, qty = self.evaluator.evaluate(q, lam, v, t, fc, tensors=False)
         counted = qty[self.fat.quantity] * self.fat.stress_factor
         axial = qty["axial_strain"]
         fit = (np.all(np.isfinite(counted), axis=1) & np.all(np.isfinite(axial), axis=1)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cable_sim.fatigue._rainflow_kernels import load_compiled
 from cable_sim.runs.build import build, make_robot
 from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
@@ -39,6 +40,7 @@ from cable_sim.runs.live.shape import centreline_points, point_arrays, snapshot
 from cable_sim.runs.live.state import check_state, fingerprint
 from cable_sim.runs.live.trajectory import LiveTrajectory
 from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.fused import advance, program_for
 
 __all__ = ["STRAIN_GUARD", "LiveSimulation"]
 
@@ -68,9 +70,10 @@ class _Sample:
     tau: float = 0.0    # filtered time, s
 
 
-def _record(st):
-    """What counting needs of a solver state, copied: ``(q, lam, v, t)``."""
-    return st.q.copy(), st.lam.copy(), st.v.copy(), st.t
+def _record(st, fc=None):
+    """What counting needs of a solver state, copied: ``(q, lam, v, t, fc)`` (``fc``: the
+    constraints' forces where the compiled loop gave them)."""
+    return st.q.copy(), st.lam.copy(), st.v.copy(), st.t, fc
 
 
 class LiveSimulation:
@@ -133,8 +136,13 @@ class LiveSimulation:
         self._shape_strain = el.strain_operator(
             *point_arrays(centreline_points(cab, k, SHAPE_PER_ELEMENT)))
         self._install(0.0)
+        self._program = program_for(self.sim.stepper)
         for _ in range(WARM_STEPS):
             self.state = self.sim.stepper.step(self.state, self.dt)
+        if self._program is not None:           # load the compiled loop now, not at a sample
+            load_compiled()                     # and the counter's: a run without end
+            self._program.refresh_trajectory()
+            self.state, _ = advance(self.sim.stepper, self._program, self.state, self.dt, 1)
         scratch, self.counter.damage = self.counter.damage, self.counter.fresh()
         self._observe([_record(self.state)] * 3)
         self.snapshot()
@@ -365,14 +373,27 @@ class LiveSimulation:
         states = []
         done, failure = 0, ""
         try:
-            for i in range(n):
-                st = self.sim.stepper.step(self.state, self.dt)
-                if not np.all(np.isfinite(st.q)):
-                    failure = f"non-finite coordinates at t = {st.t:.6g} s"
-                    break
-                self.state = st
-                states.append(_record(st))
-                done += 1
+            if self._program is not None:
+                # the steps in one compiled call through the spline's final segments
+                self._program.refresh_trajectory()
+                state, (T, Q, V, L, FC) = advance(self.sim.stepper, self._program,
+                                                  self.state, self.dt, n)
+                fit = np.all(np.isfinite(Q), axis=1)
+                done = n if fit.all() else int(np.argmin(fit))
+                states = list(zip(Q[:done], L[:done], V[:done], T[:done], FC[:done]))
+                if done < n:
+                    failure = f"non-finite coordinates at t = {T[done]:.6g} s"
+                else:
+                    self.state = state
+            else:
+                for i in range(n):
+                    st = self.sim.stepper.step(self.state, self.dt)
+                    if not np.all(np.isfinite(st.q)):
+                        failure = f"non-finite coordinates at t = {st.t:.6g} s"
+                        break
+                    self.state = st
+                    states.append(_record(st))
+                    done += 1
         except SolverError as exc:
             failure = f"solver failure: {exc}"
         kind = "solver_failure" if failure.startswith("solver") else "model_guard"
@@ -416,8 +437,10 @@ class LiveSimulation:
     def _observe(self, states, t_end=None):
         """Count the model states ``(q, lam, v, t)`` of the steps up to ``t_end`` (the
         current time when None); returns why a state was not fit to count, or ``""``."""
-        q, lam, v, t = (np.stack(x) for x in zip(*states))
-        n, why, last = self.counter.count(q, lam, v, t)
+        q, lam, v, t, fc = zip(*states)
+        fc = None if any(f is None for f in fc) else np.stack(fc)
+        n, why, last = self.counter.count(np.stack(q), np.stack(lam), np.stack(v),
+                                          np.stack(t), fc)
         if n:
             T = (self.state.t if t_end is None else t_end) - (len(states) - n) * self.dt
             # a state belongs to the newest sample within half a step of it

@@ -73,6 +73,38 @@ class LiveTrajectory:
             return (q[k] - q[k - 1]) / (t[k] - t[k - 1])
         return (q[k + 1] - q[k - 1]) / (t[k + 1] - t[k - 1])
 
+    # --- the compiled loop's view (``cable_sim.solvers.fused``) ---------------------------
+    @property
+    def cycle_time(self):
+        """The end of the motion so far (the last knot): the pose is held after it."""
+        return self.t[-1]
+
+    repeat = 1
+
+    @property
+    def positions(self):
+        """The knots' positions, (K, J)."""
+        return np.array(self.q)
+
+    def polynomial(self):
+        """The spline so far as piecewise polynomials ``(breaks (K,), coef (6, K - 1, J))``,
+        ``q(t) = sum_i coef[i, k] (t - breaks[k])^i`` (the Hermite cubics of ``__call__``
+        in ascending powers; a single knot: one constant piece)."""
+        ts, J = np.array(self.t), len(self.names)
+        if len(ts) == 1:
+            coef = np.zeros((6, 1, J))
+            coef[0, 0] = self.q[0]
+            return np.array([ts[0], ts[0] + 1.0]), coef
+        q = np.array(self.q)
+        h = np.diff(ts)[:, None]
+        m = knot_velocities(ts, q)                 # the slopes of ``_slope``
+        p0, p1, m0, m1 = q[:-1], q[1:], m[:-1] * h, m[1:] * h
+        coef = np.zeros((6, len(h), J))
+        coef[0], coef[1] = p0, m0 / h
+        coef[2] = (-3 * p0 - 2 * m0 + 3 * p1 - m1) / h**2
+        coef[3] = (2 * p0 + m0 - 2 * p1 + m1) / h**3
+        return ts, coef
+
     def __call__(self, t):
         """Positions, velocities, accelerations at ``t``, each shape (J,)."""
         ts = self.t
