@@ -82,7 +82,8 @@ def cmd_run(args):
     """``cable-sim run``."""
     with OutputFolder(args.out) as out:
         job = _job(args, life=False)
-        out.commit(_files(job))
+        if args.out is not None:  # the files (and the damage history) only when written
+            out.commit(_files(job))
     if args.json:
         print(dumps(job.summary))
     else:
@@ -97,7 +98,8 @@ def cmd_life(args):
         check_writable_file(args.rerun, "--rerun")
     with OutputFolder(args.out) as out:
         job = _job(args, life=True)
-        out.commit(_files(job))
+        if args.out is not None:  # the files (and the damage history) only when written
+            out.commit(_files(job))
     if args.rerun:
         from viz.convert import write_rrd_from_run
         if args.out:

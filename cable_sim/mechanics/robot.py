@@ -251,6 +251,18 @@ class LinkFrame:
         st = self.state(t)
         return st.p, st.R
 
+    def angular_many(self, t):
+        """Rotation (T, 3, 3) and angular velocity (T, 3) of the attachment frame at the
+        times ``t`` (T,), world frame, in one batched forward kinematics."""
+        P, V, A = self.trajectory.sample(np.asarray(t, float))
+        names = self.trajectory.names
+        st = self.robot.forward({n: P[:, j] for j, n in enumerate(names)},
+                                {n: V[:, j] for j, n in enumerate(names)},
+                                {n: A[:, j] for j, n in enumerate(names)})[self.link]
+        T = len(t)
+        return (np.broadcast_to(st.R, (T, 3, 3)) @ self.R_offset,
+                np.broadcast_to(st.w, (T, 3)))
+
     def state(self, t):
         """World-frame state of the attachment frame at ``t``."""
         if t == self._t:

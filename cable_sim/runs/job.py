@@ -2,6 +2,7 @@
 and the ROS node's look-ahead all call ``run_job``)."""
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,13 +88,37 @@ def error_warnings(scene, est):
             f"h^{p} model; cable-sim study checks it)"]
 
 
+class LazyColumns(Mapping):
+    """History columns whose last ones (``more()``: the ``damage:<point>`` columns, a fifth
+    of a paper-scene life's time) are computed on first read: only written outputs read
+    them."""
+
+    def __init__(self, columns, more):
+        self._columns, self._more = dict(columns), more
+
+    def _all(self):
+        if self._more is not None:
+            self._columns.update(self._more())
+            self._more = None
+        return self._columns
+
+    def __getitem__(self, name):
+        return self._all()[name]
+
+    def __iter__(self):
+        return iter(self._all())
+
+    def __len__(self):
+        return len(self._all())
+
+
 @dataclass
 class JobResult:
     """What a job produced: the summary (JSON-able), history columns, recorders."""
 
     scene: object
     summary: dict
-    columns: dict
+    columns: Mapping
     life: dict = None
     frames: FrameRecorder = None
     sim: object = None
@@ -249,7 +274,8 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         result.life = res
         series = pr.series(scene.fatigue.quantity)[keep] * scene.fatigue.stress_factor
         columns.update({f"counted:{p.name}": series[:, j] for j, p in enumerate(pr.points)})
-        columns.update({k: v[keep] for k, v in damage_columns(scene, pr).items()})
+        result.columns = LazyColumns(
+            columns, lambda: {k: v[keep] for k, v in damage_columns(scene, pr).items()})
         end = traj.duration if traj is not None and traj.repeat > 1 else float(pr.t[-1])
         result.window = (end - res["window_s"], end)
     summary["run_time_s"] = time.perf_counter() - t_start

@@ -55,7 +55,11 @@ def twist_angles(sim, duration, samples=SAMPLES):
         off = cab.vector_offset(cab.coords_per_node * node, "r_x")
         tan = q0[off: off + 3] / np.linalg.norm(q0[off: off + 3])
         local = frame.state(0.0).R.T @ tan
-        rate = np.array([float(st.w @ (st.R @ local)) for st in map(frame.state, t)])
+        if hasattr(frame, "angular_many"):  # a robot link: one batched kinematics
+            R, w = frame.angular_many(t)
+            rate = np.einsum("ti,ti->t", w, R @ local)
+        else:
+            rate = np.array([float(st.w @ (st.R @ local)) for st in map(frame.state, t)])
         phi = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
         out.append((name, chain, phi))
     return t, out
