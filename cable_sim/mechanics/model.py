@@ -9,9 +9,16 @@ multipliers ``lam`` (paper Eq. 12: ``M q'' + phi_q^T lam = Q``).
 import numpy as np
 import scipy.sparse as sp
 
-#: Above this many unknowns (coordinates + multipliers) the iteration matrix is sparse.
-#: The crossover was measured by benchmarks/bench_linear.py (see README).
+from cable_sim.mechanics.band_layout import BandMatrix, kkt_layout
+
+#: Above this many unknowns (coordinates + multipliers) the iteration matrix is sparse
+#: when its band is not narrow.  The crossover was measured by benchmarks/bench_linear.py.
 DENSE_LIMIT = 300
+#: From this many unknowns on, a narrow band is factorized as a band (benchmarks/
+#: bench_linear.py: figures in its docstring).
+BAND_MIN = 0
+#: Narrow: the half bandwidth at most this fraction of the unknowns.
+BAND_FRACTION = 0.125
 
 
 class Model:
@@ -46,13 +53,83 @@ class Model:
         self.constraints = list(constraints)
         self.m = sum(c.m for c in self.constraints)
         self.loads = np.zeros(self.n) if loads is None else np.asarray(loads, float)
-        self.sparse = {"auto": self.n + self.m > DENSE_LIMIT, "dense": False,
-                       "sparse": True}[linear]
         blocks = [cable.mass_sparse()] + [sp.csc_matrix(p.mass) for p in self.parts]
         self.M_sp = sp.block_diag(blocks, format="csc")
+        #: the cable's mass matrix by columns of its band, (cable.n, 2 band + 1):
+        #: ``M[i, k] = M_band[k, band + i - k]``
+        self.M_band = _column_band(blocks[0], cable.band)
+        #: the columns each constraint row may touch (CSR: ``B_cols[B_ptr[k]:B_ptr[k+1]]``)
+        self.B_ptr, self.B_cols = self._constraint_pattern()
+        self.layout = None
+        if linear in ("auto", "banded") and not self.force_elements:
+            self.layout = self._kkt_layout()
+        self.linear = self._choose_linear(linear)
+        #: True unless dense algebra is used: then nothing n x n is ever dense
+        self.sparse = self.linear != "dense"
         # the dense mass matrix only where dense algebra is used (a large mesh would not fit)
         self.M = None if self.sparse else self.M_sp.toarray()
+        if self.linear == "banded":
+            self._band_index()
         self._B = None
+
+    # --- linear algebra layout -----------------------------------------------------------
+    def _choose_linear(self, linear):
+        """``"dense"``, ``"banded"`` or ``"sparse"`` from the scene's ``solver.linear``."""
+        N = self.n + self.m
+        if linear == "banded" and self.layout is None:
+            raise ValueError("banded linear algebra needs a known pattern (no force elements)")
+        if linear != "auto":
+            return linear
+        if (self.layout is not None and N >= BAND_MIN
+                and self.layout.kl <= BAND_FRACTION * N):
+            return "banded"
+        return "dense" if N <= DENSE_LIMIT else "sparse"
+
+    def _constraint_pattern(self):
+        ptr, cols = [0], []
+        for c in self.constraints:
+            for _ in range(c.m):
+                cols.append(np.asarray(c.cols, np.int64))
+                ptr.append(ptr[-1] + len(c.cols))
+        cols = np.concatenate(cols) if cols else np.zeros(0, np.int64)
+        return np.array(ptr, np.int64), cols
+
+    def _coordinate_pattern(self):
+        """(rows, cols) of the coordinate block: cable elements, bodies, constraint
+        Hessians (nonlinear constraints)."""
+        cab = self.cable
+        kk = cab.element.element_dofs.shape[1]
+        r, c, _ = cab.scatter_coo(np.zeros((cab.n_elements, kk, kk)))
+        rows, cols = [r], [c]
+        for p in self.parts:
+            idx = np.arange(p.offset, p.offset + p.n)
+            rows.append(np.repeat(idx, p.n)), cols.append(np.tile(idx, p.n))
+        for con in self.constraints:
+            if not con.linear:
+                k = len(con.cols)
+                rows.append(np.repeat(con.cols, k)), cols.append(np.tile(con.cols, k))
+        return np.concatenate(rows), np.concatenate(cols)
+
+    def _kkt_layout(self):
+        rows, cols = self._coordinate_pattern()
+        return kkt_layout(self.n, rows, cols, [(c.m, c.cols) for c in self.constraints])
+
+    def _band_index(self):
+        """Band-storage indices of every entry the banded iteration matrix adds."""
+        L, n = self.layout, self.n
+        cab = self.cable
+        kk = cab.element.element_dofs.shape[1]
+        r, c, _ = cab.scatter_coo(np.zeros((cab.n_elements, kk, kk)))
+        self._bi_cable = L.flat(r, c)
+        self._bi_parts = [L.flat(np.repeat(np.arange(p.offset, p.offset + p.n), p.n),
+                                 np.tile(np.arange(p.offset, p.offset + p.n), p.n))
+                          for p in self.parts]
+        lam_rows = np.repeat(n + np.arange(self.m), np.diff(self.B_ptr))
+        # B and B^T, in the order of the constraints' flattened Jacobians (row by row)
+        self._bi_J = np.concatenate([L.flat(lam_rows, self.B_cols),
+                                     L.flat(self.B_cols, lam_rows)])
+        Mc = self.M_sp.tocoo()
+        self._band_M = L.assemble(L.flat(Mc.row, Mc.col), Mc.data).T.copy()
 
     # --- forces --------------------------------------------------------------------------
     def forces(self, q, v, t, load_scale=1.0):
@@ -122,8 +199,8 @@ class Model:
     def iteration_matrix(self, q, v, t, cm, ck, cc, lam=None):
         """``[[cm M + cc C + ck (K + H), phi_q^T], [phi_q, 0]]`` and the forces ``Q``.
 
-        ``K = -dQ/dq``, ``C = -dQ/dv``, ``H = d(phi_q^T lam)/dq``.  Dense ndarray or CSC,
-        by ``self.sparse``.
+        ``K = -dQ/dq``, ``C = -dQ/dv``, ``H = d(phi_q^T lam)/dq``.  Dense ndarray,
+        ``BandMatrix`` or CSC, by ``self.linear``.
         """
         cab = self.cable
         nc, n, m = cab.n, self.n, self.m
@@ -153,6 +230,8 @@ class Model:
             A[:n, n:] = J.T
             A[n:, :n] = J
             return A, Q
+        if self.linear == "banded":
+            return self._band_matrix(q, v, t, cm, ck, cc, lam, blk, Q), Q
         # Sparse path: every block as COO triplets; nothing of size n x n is ever dense.
         rows, cols, vals = [], [], []
         r0, c0, v0 = cab.scatter_coo(blk)
@@ -177,6 +256,25 @@ class Model:
         Js = self.phi_q_sparse(q, t)
         A = sp.bmat([[cm * self.M_sp + Kc, Js.T], [Js, None]], format="csc")
         return A, Q
+
+    def _band_matrix(self, q, v, t, cm, ck, cc, lam, blk, Q):
+        """The iteration matrix in band storage (adds the bodies' forces into Q)."""
+        L = self.layout
+        idx, vals = [self._bi_cable], [blk.ravel()]
+        for p, bi in zip(self.parts, self._bi_parts):
+            sl = slice(p.offset, p.offset + p.n)
+            Qp, Kp, Cp = p.jacobians(q[sl], None if v is None else v[sl], t)
+            Q[sl] += Qp
+            idx.append(bi), vals.append((ck * Kp + cc * Cp).ravel())
+        for c, H in self._hessians(q, t, lam):
+            k = len(c.cols)
+            idx.append(L.flat(np.repeat(c.cols, k), np.tile(c.cols, k)))
+            vals.append((ck * H).ravel())
+        if self.m:
+            Jv = np.concatenate([np.asarray(c.jac(q, t)).ravel() for c in self.constraints])
+            idx.append(self._bi_J), vals.append(np.concatenate([Jv, Jv]))
+        ab = L.assemble(np.concatenate(idx), np.concatenate(vals), base=cm * self._band_M)
+        return BandMatrix(L, ab)
 
     def phi_q_sparse(self, q, t):
         """Constraint Jacobian, CSR (m, n)."""
@@ -230,3 +328,14 @@ class Model:
             rows, sl = slices[id(c)]
             out[sl] = -(np.asarray(c.jac(q, t)).T @ lam[rows])
         return out
+
+
+def _column_band(M, band):
+    """Columns of a banded sparse matrix as ``(n, 2 band + 1)``: ``M[i, k]`` at
+    ``[k, band + i - k]``."""
+    C = M.tocoo()
+    if C.nnz and np.max(np.abs(C.col - C.row)) > band:
+        raise ValueError("mass matrix wider than the cable's band")
+    out = np.zeros((M.shape[1], 2 * band + 1))
+    np.add.at(out, (C.col, band + C.row - C.col), C.data)
+    return out

@@ -1,4 +1,4 @@
-"""Compiled Newton update for the dense path of the generalized-alpha stepper.
+"""Compiled Newton updates of the generalized-alpha stepper (dense or banded factors).
 
 One call does what the numpy path of ``GeneralizedAlpha._attempt`` does in a dozen small
 numpy calls (residual, LU solve with LAPACK's factors, corrections): on the paper's small
@@ -10,27 +10,7 @@ import numpy as np
 
 from cable_sim.mechanics.elements._kernels import element_force
 from cable_sim.mechanics.jit import njit
-
-
-@njit
-def lu_solve(lu, piv, b):
-    """Solve with ``scipy.linalg.lu_factor`` factors (getrf row interchanges), in place."""
-    n = b.shape[0]
-    for i in range(n):
-        p = piv[i]
-        if p != i:
-            b[i], b[p] = b[p], b[i]
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= lu[i, k] * b[k]
-        b[i] = s
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for k in range(i + 1, n):
-            s -= lu[i, k] * b[k]
-        b[i] = s / lu[i, i]
-    return b
+from cable_sim.solvers._linear_kernels import factor_solve, lu_solve
 
 
 @njit
@@ -80,14 +60,50 @@ def apply_correction(b, q, qdd, v, abar, lam, bp, cv, ca):
 
 
 @njit
-def cable_newton(q, v, qdd, abar, lam, M, loads, B, g, kind, floats, ints, tau, lu, piv, ck, bp,
-                 cv, ca, tol, phi_tol, max_iter, refreshed, it0, prev, refresh_theta, band):
+def constraint_residual(B, bptr, bcols, g, q, out, at):
+    """``-(B q - g)`` (the Newton right-hand side's constraint part) into ``out[at:]``,
+    summed over each row's columns only (CSR pattern ``bptr``, ``bcols``); returns max |phi|."""
+    phimax = 0.0
+    for k in range(g.shape[0]):
+        s = -g[k]
+        for p in range(bptr[k], bptr[k + 1]):
+            j = bcols[p]
+            s += B[k, j] * q[j]
+        out[at + k] = -s
+        if abs(s) > phimax:
+            phimax = abs(s)
+    return phimax
+
+
+@njit
+def band_product(Mb, band, x, out):
+    """``out[:n] += M x`` with M by columns of its band (``Model.M_band``: ``M[i, k] =
+    Mb[k, band + i - k]``), as column updates: they vectorize, where a row's dot product
+    is a chain of dependent additions (each ``out[i]`` still sums in increasing k)."""
+    n = x.shape[0]
+    for k in range(n):
+        lo = max(0, k - band)
+        hi = min(n, k + band + 1)
+        col = Mb[k, band + lo - k: band + hi - k]
+        o = out[lo:hi]
+        xk = x[k]
+        for i in range(hi - lo):
+            o[i] += col[i] * xk
+
+
+@njit
+def cable_newton(q, v, qdd, abar, lam, Mb, loads, B, bptr, bcols, g, kind, floats, ints, tau,
+                 lu, piv, pos, kl, ku, ck, bp, cv, ca, tol, phi_tol, max_iter, refreshed, it0,
+                 prev, refresh_theta, band):
     """Modified-Newton iterations of one generalized-alpha step of a cable model whose
     constraints are linear in q (``phi = B q - g``), with the element's compiled force
     kernel (``base.ForceKernel``: ``kind``, ``floats``, ``ints``).
 
     Same iteration and acceptance logic as ``GeneralizedAlpha._attempt`` (the reference).
-    ``band`` is the mass matrix's half bandwidth (``Cable.band``).
+    ``Mb`` is the mass matrix by columns of its band (``Model.M_band``, half bandwidth
+    ``band``); ``B`` (m, n) is read on each row's columns ``bcols[bptr[k]:bptr[k + 1]]``
+    only; ``(lu, piv, pos, kl, ku)`` are dense or band factors (``factor_solve``).  Work per
+    iteration is O(n band + n kl + nnz(B)).
     Returns ``(code, iterations, last correction, max |phi|)``; code 0 converged, 1 wants a
     fresh factorization, 2 diverged, 3 non-finite, 4 iteration limit.
     """
@@ -98,23 +114,18 @@ def cable_newton(q, v, qdd, abar, lam, M, loads, B, g, kind, floats, ints, tau, 
     err = 0.0
     while it < max_iter:
         fint = element_force(kind, q, v, tau, floats, ints)
-        phimax = 0.0
-        for k in range(m):
-            s = -g[k]
-            for i in range(n):
-                s += B[k, i] * q[i]
-            b[n + k] = -s
-            if abs(s) > phimax:
-                phimax = abs(s)
+        phimax = constraint_residual(B, bptr, bcols, g, q, b, n)
         for i in range(n):
-            s = fint[i] - loads[i]
-            # M is banded (a node's coordinates couple with its neighbours' only)
-            for k in range(max(0, i - band), min(n, i + band + 1)):
-                s += M[i, k] * qdd[k]
-            for k in range(m):
-                s += B[k, i] * lam[k]
-            b[i] = -ck * s
-        lu_solve(lu, piv, b)
+            b[i] = fint[i] - loads[i]
+        band_product(Mb, band, qdd, b)
+        for k in range(m):                   # + B^T lam, on B's nonzero columns
+            lk = lam[k]
+            for p in range(bptr[k], bptr[k + 1]):
+                j = bcols[p]
+                b[j] += B[k, j] * lk
+        for i in range(n):
+            b[i] = -ck * b[i]
+        factor_solve(lu, piv, pos, kl, ku, b)
         it += 1
         err = apply_correction(b, q, qdd, v, abar, lam, bp, cv, ca)
         if err < 0.0:
@@ -129,13 +140,7 @@ def cable_newton(q, v, qdd, abar, lam, M, loads, B, g, kind, floats, ints, tau, 
         if theta > 0.0:
             safety = max(1.0, theta / (1.0 - theta))
         if err * safety <= tol and phimax <= 1e3 * phi_tol:
-            phimax = 0.0
-            for k in range(m):
-                s = -g[k]
-                for i in range(n):
-                    s += B[k, i] * q[i]
-                if abs(s) > phimax:
-                    phimax = abs(s)
+            phimax = constraint_residual(B, bptr, bcols, g, q, b, n)
             if phimax <= phi_tol:
                 return 0, it, err, phimax
         if it >= 5 and not refreshed:

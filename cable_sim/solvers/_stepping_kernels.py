@@ -183,16 +183,17 @@ def frame_poses(t, fkind, fp, fR, faxis, fp0, fprof, flink, foff, fRoff, robot, 
 
 
 @njit
-def constraint_rows(P, R, B0, g0, trow, tcol, tframe, tkind, tcomp, tx, drow, dframe, dcols,
-                    du, B, g):
+def constraint_rows(P, R, B0, g0, bptr, bcols, trow, tcol, tframe, tkind, tcomp, tx, drow,
+                    dframe, dcols, du, B, g):
     """``B q - g`` of every row at the frames' poses: constant rows from (B0, g0); target
     rows ``q[col] = (p + R x)[comp]`` (kind 0) or ``(R x)[comp]`` (kind 1); dot rows
-    ``(R u) . q[cols] = 0``."""
-    m, n = B0.shape
+    ``(R u) . q[cols] = 0``.  Only each row's columns ``bcols[bptr[i]:bptr[i + 1]]`` are
+    written (B's other entries stay zero)."""
+    m = B0.shape[0]
     for i in range(m):
         g[i] = g0[i]
-        for j in range(n):
-            B[i, j] = B0[i, j]
+        for p in range(bptr[i], bptr[i + 1]):
+            B[i, bcols[p]] = B0[i, bcols[p]]
     for r in range(trow.shape[0]):
         f, a = tframe[r], tcomp[r]
         s = P[f, a] if tkind[r] == 0 else 0.0
@@ -211,9 +212,9 @@ def constraint_rows(P, R, B0, g0, trow, tcol, tframe, tkind, tcomp, tx, drow, df
 
 @njit
 def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out_v, out_lam,
-              out_fc, fc_rows, fc_cols, resume, it0, prev0, refreshed0, lu, piv, have_lu, M, loads, kind, floats, ints,
-              tau, coeffs, tols, max_iter, refresh_theta, band, frames, robot, traj, rows, B,
-              g, stats):
+              out_fc, fc_rows, fc_cols, resume, it0, prev0, refreshed0, factors, have_lu, Mb,
+              loads, kind, floats, ints, tau, coeffs, tols, max_iter, refresh_theta, band,
+              frames, robot, traj, rows, B, g, stats):
     """Advance up to ``n`` steps of size ``h`` from the state (t, q, v, a, abar, lam), in
     place, writing each accepted step into ``out_*`` (rows 0 ..).  ``out_fc`` gets each
     constraint's generalized forces ``-B^T lam`` on its own coordinates: entry ``e`` is the
@@ -224,12 +225,15 @@ def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out
     ``refreshed0`` from the interrupted attempt).  Returns ``(code, steps done, t, it,
     prev)``: DONE; NEED_FACTOR (factorize at the iterate, then resume); FAILED (the state
     arrays hold the last accepted step; the step from it failed, ``it`` its Newton code).
-    ``stats`` (2,) accumulates Newton iterations and the largest accepted |phi|.
+    ``factors`` are ``(lu, piv, pos, kl, ku)`` (``linear.Factorization.kernel_args``), ``Mb``
+    the mass matrix by band rows (``Model.M_band``).  ``stats`` (2,) accumulates Newton
+    iterations and the largest accepted |phi|.
     """
     am, beta, gamma, ck, bp, cv, ca = coeffs
     tol, phi_tol = tols
     fkind, fp, fR, faxis, fp0, fprof, flink, foff, fRoff = frames
-    B0, g0, trow, tcol, tframe, tkind, tcomp, tx, drow, dframe, dcols, du = rows
+    B0, g0, bptr, bcols, trow, tcol, tframe, tkind, tcomp, tx, drow, dframe, dcols, du = rows
+    lu, piv, pos, kl, ku = factors
     F = fkind.shape[0]
     P = np.empty((max(F, 1), 3))
     R = np.empty((max(F, 1), 3, 3))
@@ -249,13 +253,14 @@ def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out
             it, prev, refreshed = 0, 0.0, False
         frame_poses(t1, fkind, fp, fR, faxis, fp0, fprof, flink, foff, fRoff, robot, traj,
                     P, R)
-        constraint_rows(P, R, B0, g0, trow, tcol, tframe, tkind, tcomp, tx, drow, dframe,
-                        dcols, du, B, g)
+        constraint_rows(P, R, B0, g0, bptr, bcols, trow, tcol, tframe, tkind, tcomp, tx, drow,
+                        dframe, dcols, du, B, g)
         if not have_lu:
             return NEED_FACTOR, done, t, it, prev
         code, it_new, err, phimax = cable_newton(
-            q1, v1, a1, b1, l1, M, loads, B, g, kind, floats, ints, tau, lu, piv, ck, bp,
-            cv, ca, tol, phi_tol, max_iter, refreshed, it, prev, refresh_theta, band)
+            q1, v1, a1, b1, l1, Mb, loads, B, bptr, bcols, g, kind, floats, ints, tau, lu,
+            piv, pos, kl, ku, ck, bp, cv, ca, tol, phi_tol, max_iter, refreshed, it, prev,
+            refresh_theta, band)
         stats[0] += it_new - it
         if code == 1:
             return NEED_FACTOR, done, t, it_new, err

@@ -1,7 +1,7 @@
 """The compiled time loop: a model's frames and constraint rows as arrays, and the driver.
 
 A model qualifies when the stepper's fused Newton path does (a cable with a compiled force
-kernel, dense algebra, linear constraints, no bodies or force elements) and every
+kernel, dense or banded algebra, linear constraints, no bodies or force elements) and every
 constraint's rows are known here: clamps (``NodeClamp``) and brackets on prescribed frames
 (``FrameBracket``), and node ties.  Frames: fixed, rotating about a fixed axis with a swing or
 spin profile, or robot links driven by a ``Trajectory`` (its piecewise polynomials) through
@@ -20,7 +20,7 @@ from cable_sim.mechanics.robot import LinkFrame
 from cable_sim.mechanics.trajectory import Trajectory
 from cable_sim.solvers import _stepping_kernels as _k
 from cable_sim.solvers.errors import SolverError
-from cable_sim.solvers.linear import Factorization
+from cable_sim.solvers.linear import NO_FACTORS, Factorization
 
 _EMPTY_ROBOT = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)),
                 np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(3), np.eye(3))
@@ -65,7 +65,7 @@ class Program:
             else:
                 raise Unsupported(type(c).__name__)
             r0 += c.m
-        self.rows = (B0, g0,
+        self.rows = (B0, g0, model.B_ptr, model.B_cols,
                      np.array([t[0] for t in targets], np.int64),
                      np.array([t[1] for t in targets], np.int64),
                      np.array([t[2] for t in targets], np.int64),
@@ -185,18 +185,19 @@ def advance(stepper, program, state, dt, n):
     q, v, a, abar, lam = (state.q.copy(), state.v.copy(), state.a.copy(), state.abar.copy(),
                           state.lam.copy())
     it_arrays = [np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq), np.empty(m)]
-    B, g = np.empty((m, nq)), np.empty(m)
+    B, g = np.zeros((m, nq)), np.empty(m)   # written on the rows' columns only
     stats = np.zeros(2)
     t, done, resume, it0, prev0, refreshed = state.t, 0, False, 0, 0.0, False
     while done < n:
         fact = st._fact
-        have = fact is not None and fact.dense and abs(h / st._fact_h - 1.0) <= 0.05
-        lu, piv = (fact.lu, fact.piv) if have else (np.zeros((1, 1)), np.zeros(1, np.int64))
+        have = (fact is not None and fact.kind != "sparse"
+                and abs(h / st._fact_h - 1.0) <= 0.05)
         views = tuple(x[done:] for x in out)
         code, k, t, it, prev = _k.run_steps(
             n - done, h, t, q, v, a, abar, lam, *it_arrays, *views, program.fc_rows,
             program.fc_cols, resume, it0, prev0,
-            refreshed, lu, piv, have, md.M, md.loads, kern.kind, kern.floats, kern.ints,
+            refreshed, fact.kernel_args if have else NO_FACTORS, have, md.M_band, md.loads,
+            kern.kind, kern.floats, kern.ints,
             md.cable.element.damping, coeffs, tols, st.max_iter, REFRESH_THETA, md.cable.band,
             program.frames, program.robot, program.traj, program.rows, B, g, stats)
         done += k

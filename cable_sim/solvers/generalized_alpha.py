@@ -86,11 +86,11 @@ class GeneralizedAlpha:
                  newton="modified", compiled=True, constraint_tol=1e-10):
         self.model = model
         self.compiled = compiled and _nb_update is not None
-        # The fully compiled step: cable-only models with linear constraints, dense algebra,
-        # an element with a compiled force kernel.
+        # The fully compiled step: cable-only models with linear constraints, dense or
+        # banded algebra, an element with a compiled force kernel.
         self._kernel = model.cable.element.kernel
         self._fused = (self.compiled and not model.parts and not model.force_elements
-                       and not model.sparse
+                       and model.linear != "sparse"
                        and model.linear_constraints and newton == "modified"
                        and self._kernel is not None)
         self.rho_inf = rho_inf
@@ -160,10 +160,10 @@ class GeneralizedAlpha:
                 refreshed, fresh = True, False
             f = self._fact
             code, it_new, err, phimax = _nb_cable_newton(
-                q, v, qdd, abar, lam, md.M, md.loads, B, g, kern.kind, kern.floats, kern.ints, tau,
-                f.lu, f.piv, ck, bp, gamma / (beta * h), 1.0 / (beta * h * h), self.tol,
-                self.constraint_tol, self.max_iter, refreshed, it, prev, REFRESH_THETA,
-                md.cable.band)
+                q, v, qdd, abar, lam, md.M_band, md.loads, B, md.B_ptr, md.B_cols, g,
+                kern.kind, kern.floats, kern.ints, tau, *f.kernel_args, ck, bp,
+                gamma / (beta * h), 1.0 / (beta * h * h), self.tol, self.constraint_tol,
+                self.max_iter, refreshed, it, prev, REFRESH_THETA, md.cable.band)
             self.stats["newton_iterations"] += it_new - it
             it, prev = it_new, err
             if code == 0:

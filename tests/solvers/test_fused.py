@@ -67,7 +67,7 @@ def test_frames_and_rows_equal_the_python_constraints():
             B1, g1 = (x.copy() for x in md.linear_system(t))
             P, R = np.empty((F, 3)), np.empty((F, 3, 3))
             K.frame_poses(t, *prog.frames, prog.robot, prog.traj, P, R)
-            B, g = np.empty_like(B1), np.empty_like(g1)
+            B, g = np.zeros_like(B1), np.empty_like(g1)
             K.constraint_rows(P, R, *prog.rows, B, g)
             np.testing.assert_allclose(B, B1, atol=1e-14)
             np.testing.assert_allclose(g, g1, atol=1e-14)
