@@ -7,7 +7,8 @@ coordinate block is banded (half bandwidth ``Cable.band``).  The constraint rows
 just before (or after) the coordinates they touch, they widen the band only locally, and
 the whole matrix keeps a half bandwidth near the cable's.  Candidates: every constraint's
 multipliers before its first column or after its last (greedy choice, constraint by
-constraint), and reverse Cuthill-McKee of the whole pattern; the narrowest wins.  A
+constraint), reverse Cuthill-McKee of the whole pattern, and the given order; the
+narrowest wins.  A
 constraint between far-apart nodes (a tie between two chains) may still leave a wide band;
 ``Model`` then keeps dense or sparse algebra.
 
@@ -125,9 +126,10 @@ def kkt_layout(n, rows, cols, constraint_cols):
     A = sp.csr_matrix((np.ones(len(R)), (R, C)), shape=(N, N))
     rcm = np.empty(N, np.int64)
     rcm[reverse_cuthill_mckee(A, symmetric_mode=True)] = np.arange(N)
-    h = half_bandwidth(rcm, R, C)
-    if h < best[1]:
-        best = (rcm, h)
+    for pos in (rcm, np.arange(N)):         # RCM, and never worse than no reordering
+        h = half_bandwidth(pos, R, C)
+        if h < best[1]:
+            best = (pos, h)
     return BandLayout(*best)
 
 

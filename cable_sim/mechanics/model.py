@@ -14,11 +14,12 @@ from cable_sim.mechanics.band_layout import BandMatrix, kkt_layout
 #: Above this many unknowns (coordinates + multipliers) the iteration matrix is sparse
 #: when its band is not narrow.  The crossover was measured by benchmarks/bench_linear.py.
 DENSE_LIMIT = 300
-#: From this many unknowns on, a narrow band is factorized as a band (benchmarks/
-#: bench_linear.py: figures in its docstring).
-BAND_MIN = 0
-#: Narrow: the half bandwidth at most this fraction of the unknowns.
-BAND_FRACTION = 0.125
+#: The band is narrow (and then beats dense and SuperLU at every size, bench_linear.py)
+#: when its half bandwidth after reordering is at most this many times the widest block
+#: that couples (the cable's own band, a body's coordinates): measured on stars of k
+#: chains tied at one node (bench_linear.py), banded leads SuperLU at 3x the cable's band
+#: and loses its factorizations 2:1 at 5.2x.
+BAND_WIDENING = 4
 
 
 class Model:
@@ -80,9 +81,12 @@ class Model:
             raise ValueError("banded linear algebra needs a known pattern (no force elements)")
         if linear != "auto":
             return linear
-        if (self.layout is not None and N >= BAND_MIN
-                and self.layout.kl <= BAND_FRACTION * N):
-            return "banded"
+        if self.layout is not None:
+            h = self.layout.kl
+            local = max([self.cable.band] + [p.n for p in self.parts])
+            # band storage (3 h + 1 rows) no larger than the dense matrix, and narrow
+            if 3 * h + 1 <= N and h <= BAND_WIDENING * local:
+                return "banded"
         return "dense" if N <= DENSE_LIMIT else "sparse"
 
     def _constraint_pattern(self):

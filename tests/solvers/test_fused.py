@@ -23,7 +23,23 @@ CASES = {
                                                 "clamp.axis=[0.0, 0.0, 1.0]"]),
     "position_axis clamp": ("cantilever_swing.toml", ["clamp.mode=\"position_axis\""]),
     "paper robot (link frames)": ("paper_robot.toml", ["trajectory.repeat=1"]),
+    # the same scenes' larger meshes, banded (auto) and dense (forced)
+    "paper robot, dense": ("paper_robot.toml", ["trajectory.repeat=1",
+                                                "solver.linear=\"dense\""]),
+    "swing 48 el, banded": ("cantilever_swing.toml", ["cable.elements=48"]),
+    "swing 48 el, dense": ("cantilever_swing.toml", ["cable.elements=48",
+                                                     "solver.linear=\"dense\""]),
+    "swing 120 el, banded": ("cantilever_swing.toml", ["cable.elements=120"]),
+    "swing 16 el ancf3243, banded": ("cantilever_swing.toml", ["cable.elements=16",
+                                                              "cable.element=\"ancf3243\""]),
+    "paper robot 60 el, banded": ("paper_robot.toml", ["trajectory.repeat=1",
+                                                       "cable.elements=60"]),
 }
+#: the algebra each case runs with (Model's choice, or the scene's)
+LINEAR = {"swing 48 el, banded": "banded", "swing 48 el, dense": "dense",
+          "swing 120 el, banded": "banded", "paper robot 60 el, banded": "banded",
+          "swing 16 el ancf3243, banded": "banded", "paper robot (link frames)": "banded",
+          "paper robot, dense": "dense", "swing, ancf_cable": "dense"}
 
 
 def _start(name):
@@ -40,6 +56,7 @@ def test_compiled_loop_equals_the_python_stepper(name):
     tight: the two are equal to round-off amplified by modified Newton's decisions, far
     below the tolerance; a step near round-off may be rejected by one and not the other)."""
     sc, sim, s0 = _start(name)
+    assert sim.model.linear == LINEAR.get(name, sim.model.linear)
     prog = program_for(sim.stepper)
     assert prog is not None
     n = 300
@@ -55,6 +72,30 @@ def test_compiled_loop_equals_the_python_stepper(name):
                                        rtol=1e-12, atol=1e-9 * np.max(np.abs(fc[k])))
     assert np.max(np.abs(s_c.q - s.q)) < 1e-10
     assert np.max(np.abs(sim.model.phi(s_c.q, s_c.t))) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["swing 48 el, banded", "paper robot 60 el, banded"])
+def test_compiled_banded_loop_equals_the_numpy_stepper(name):
+    """Reference: GeneralizedAlpha with compiled=False: its Newton residual in numpy
+    (``M_sp @ qdd + J^T lam - Q``) and LAPACK's own band solve (dgbtrs) on the same
+    factors, against the compiled loop's kernels (band_solve, band_product, B on its
+    pattern).  Both converge to the tight tolerance; they differ by round-off amplified by
+    modified Newton."""
+    from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
+    sc, sim, s0 = _start(name)
+    n = 100
+    s_c, (t, q, v, lam, fc) = advance(sim.stepper, program_for(sim.stepper), s0,
+                                      sc.solver.dt, n)
+    _, ref, r0 = _start(name)
+    sv = sc.solver
+    py = GeneralizedAlpha(ref.model, rho_inf=sv.rho_inf, tol=sv.tol, newton=sv.newton,
+                          constraint_tol=sv.constraint_tol, compiled=False)
+    assert not py._fused and ref.model.linear == "banded"
+    s = py.initial_state(r0.q, r0.v, 0.0)
+    for k in range(n):
+        s = py.step(s, sc.solver.dt)
+        assert np.max(np.abs(q[k] - s.q)) < 1e-10
+    assert py.stats["factorizations"] > 1
 
 
 def test_frames_and_rows_equal_the_python_constraints():
