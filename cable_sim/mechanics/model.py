@@ -56,9 +56,10 @@ class Model:
         self.loads = np.zeros(self.n) if loads is None else np.asarray(loads, float)
         blocks = [cable.mass_sparse()] + [sp.csc_matrix(p.mass) for p in self.parts]
         self.M_sp = sp.block_diag(blocks, format="csc")
-        #: the cable's mass matrix by columns of its band, (cable.n, 2 band + 1):
-        #: ``M[i, k] = M_band[k, band + i - k]``
-        self.M_band = _column_band(blocks[0], cable.band)
+        #: the cable's mass matrix, a scalar matrix S times I3 (``Cable``: element masses
+        #: ``mass (x) I3``), as S's band by columns, (cable.n / 3, 2 b + 1):
+        #: ``M[3 a + i, 3 c + i] = S[a, c] = M_band[c, b + a - c]``
+        self.M_band = _scalar_band(blocks[0])
         #: the columns each constraint row may touch (CSR: ``B_cols[B_ptr[k]:B_ptr[k+1]]``)
         self.B_ptr, self.B_cols = self._constraint_pattern()
         self.layout = None
@@ -334,12 +335,14 @@ class Model:
         return out
 
 
-def _column_band(M, band):
-    """Columns of a banded sparse matrix as ``(n, 2 band + 1)``: ``M[i, k]`` at
-    ``[k, band + i - k]``."""
-    C = M.tocoo()
-    if C.nnz and np.max(np.abs(C.col - C.row)) > band:
-        raise ValueError("mass matrix wider than the cable's band")
-    out = np.zeros((M.shape[1], 2 * band + 1))
-    np.add.at(out, (C.col, band + C.row - C.col), C.data)
+def _scalar_band(M):
+    """The band by columns of S where ``M = S (x) I3`` (checked), ``(n / 3, 2 b + 1)`` with
+    ``S[a, c]`` at ``[c, b + a - c]``, b the half bandwidth of S."""
+    S = sp.csc_matrix(M[0::3, 0::3])
+    if abs(sp.kron(S, sp.eye(3)) - M).max() != 0.0:
+        raise ValueError("the mass matrix is not a scalar matrix times I3")
+    C = S.tocoo()
+    b = int(np.max(np.abs(C.col - C.row))) if C.nnz else 0
+    out = np.zeros((S.shape[1], 2 * b + 1))
+    np.add.at(out, (C.col, b + C.row - C.col), C.data)
     return out

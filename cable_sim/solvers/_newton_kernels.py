@@ -76,34 +76,35 @@ def constraint_residual(B, bptr, bcols, g, q, out, at):
 
 
 @njit
-def band_product(Mb, band, x, out):
-    """``out[:n] += M x`` with M by columns of its band (``Model.M_band``: ``M[i, k] =
-    Mb[k, band + i - k]``), as column updates: they vectorize, where a row's dot product
-    is a chain of dependent additions (each ``out[i]`` still sums in increasing k)."""
-    n = x.shape[0]
-    for k in range(n):
-        lo = max(0, k - band)
-        hi = min(n, k + band + 1)
-        col = Mb[k, band + lo - k: band + hi - k]
-        o = out[lo:hi]
-        xk = x[k]
-        for i in range(hi - lo):
-            o[i] += col[i] * xk
+def band_product(Mb, x, out):
+    """``out += M x`` with ``M = S (x) I3`` given by S's band by columns (``Model.M_band``:
+    ``S[a, c] = Mb[c, b + a - c]``), column by column: each ``out[i]`` sums its nonzero
+    terms in increasing column order, as a row-wise product over the full band would (the
+    same bits), with a third of its multiplications."""
+    ns = Mb.shape[0]
+    bs = (Mb.shape[1] - 1) // 2
+    for c in range(ns):
+        x0, x1, x2 = x[3 * c], x[3 * c + 1], x[3 * c + 2]
+        for a in range(max(0, c - bs), min(ns, c + bs + 1)):
+            s = Mb[c, bs + a - c]
+            out[3 * a] += s * x0
+            out[3 * a + 1] += s * x1
+            out[3 * a + 2] += s * x2
 
 
 @njit
 def cable_newton(q, v, qdd, abar, lam, Mb, loads, B, bptr, bcols, g, kind, floats, ints, tau,
                  lu, piv, pos, kl, ku, ck, bp, cv, ca, tol, phi_tol, max_iter, refreshed, it0,
-                 prev, refresh_theta, band):
+                 prev, refresh_theta):
     """Modified-Newton iterations of one generalized-alpha step of a cable model whose
     constraints are linear in q (``phi = B q - g``), with the element's compiled force
     kernel (``base.ForceKernel``: ``kind``, ``floats``, ``ints``).
 
     Same iteration and acceptance logic as ``GeneralizedAlpha._attempt`` (the reference).
-    ``Mb`` is the mass matrix by columns of its band (``Model.M_band``, half bandwidth
-    ``band``); ``B`` (m, n) is read on each row's columns ``bcols[bptr[k]:bptr[k + 1]]``
+    ``Mb`` is the mass matrix as its scalar band (``Model.M_band``, ``band_product``);
+    ``B`` (m, n) is read on each row's columns ``bcols[bptr[k]:bptr[k + 1]]``
     only; ``(lu, piv, pos, kl, ku)`` are dense or band factors (``factor_solve``).  Work per
-    iteration is O(n band + n kl + nnz(B)).
+    iteration is O(n b + n kl + nnz(B)).
     Returns ``(code, iterations, last correction, max |phi|)``; code 0 converged, 1 wants a
     fresh factorization, 2 diverged, 3 non-finite, 4 iteration limit.
     """
@@ -117,7 +118,7 @@ def cable_newton(q, v, qdd, abar, lam, Mb, loads, B, bptr, bcols, g, kind, float
         phimax = constraint_residual(B, bptr, bcols, g, q, b, n)
         for i in range(n):
             b[i] = fint[i] - loads[i]
-        band_product(Mb, band, qdd, b)
+        band_product(Mb, qdd, b)
         for k in range(m):                   # + B^T lam, on B's nonzero columns
             lk = lam[k]
             for p in range(bptr[k], bptr[k + 1]):

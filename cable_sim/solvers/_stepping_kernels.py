@@ -213,8 +213,8 @@ def constraint_rows(P, R, B0, g0, bptr, bcols, trow, tcol, tframe, tkind, tcomp,
 @njit
 def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out_v, out_lam,
               out_fc, fc_rows, fc_cols, resume, it0, prev0, refreshed0, factors, have_lu, Mb,
-              loads, kind, floats, ints, tau, coeffs, tols, max_iter, refresh_theta, band,
-              frames, robot, traj, rows, B, g, stats):
+              loads, kind, floats, ints, tau, coeffs, tols, max_iter, refresh_theta, frames,
+              robot, traj, rows, B, g, stats):
     """Advance up to ``n`` steps of size ``h`` from the state (t, q, v, a, abar, lam), in
     place, writing each accepted step into ``out_*`` (rows 0 ..).  ``out_fc`` gets each
     constraint's generalized forces ``-B^T lam`` on its own coordinates: entry ``e`` is the
@@ -226,7 +226,7 @@ def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out
     prev)``: DONE; NEED_FACTOR (factorize at the iterate, then resume); FAILED (the state
     arrays hold the last accepted step; the step from it failed, ``it`` its Newton code).
     ``factors`` are ``(lu, piv, pos, kl, ku)`` (``linear.Factorization.kernel_args``), ``Mb``
-    the mass matrix by band rows (``Model.M_band``).  ``stats`` (2,) accumulates Newton
+    the mass matrix's scalar band (``Model.M_band``).  ``stats`` (2,) accumulates Newton
     iterations and the largest accepted |phi|.
     """
     am, beta, gamma, ck, bp, cv, ca = coeffs
@@ -260,7 +260,7 @@ def run_steps(n, h, t, q, v, a, abar, lam, q1, v1, a1, b1, l1, out_t, out_q, out
         code, it_new, err, phimax = cable_newton(
             q1, v1, a1, b1, l1, Mb, loads, B, bptr, bcols, g, kind, floats, ints, tau, lu,
             piv, pos, kl, ku, ck, bp, cv, ca, tol, phi_tol, max_iter, refreshed, it, prev,
-            refresh_theta, band)
+            refresh_theta)
         stats[0] += it_new - it
         if code == 1:
             return NEED_FACTOR, done, t, it_new, err

@@ -198,7 +198,7 @@ def advance(stepper, program, state, dt, n):
             program.fc_cols, resume, it0, prev0,
             refreshed, fact.kernel_args if have else NO_FACTORS, have, md.M_band, md.loads,
             kern.kind, kern.floats, kern.ints,
-            md.cable.element.damping, coeffs, tols, st.max_iter, REFRESH_THETA, md.cable.band,
+            md.cable.element.damping, coeffs, tols, st.max_iter, REFRESH_THETA,
             program.frames, program.robot, program.traj, program.rows, B, g, stats)
         done += k
         st.stats["steps"] += k

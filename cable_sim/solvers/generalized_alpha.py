@@ -163,7 +163,7 @@ class GeneralizedAlpha:
                 q, v, qdd, abar, lam, md.M_band, md.loads, B, md.B_ptr, md.B_cols, g,
                 kern.kind, kern.floats, kern.ints, tau, *f.kernel_args, ck, bp,
                 gamma / (beta * h), 1.0 / (beta * h * h), self.tol, self.constraint_tol,
-                self.max_iter, refreshed, it, prev, REFRESH_THETA, md.cable.band)
+                self.max_iter, refreshed, it, prev, REFRESH_THETA)
             self.stats["newton_iterations"] += it_new - it
             it, prev = it_new, err
             if code == 0:
