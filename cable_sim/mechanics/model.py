@@ -38,6 +38,10 @@ class Model:
     parts : list
         Extra coordinate blocks (rigid bodies), each with ``offset``, ``n``, ``mass``,
         ``forces(q, v, t)`` and ``jacobians(q, v, t)``.
+    linear : {"auto", "dense", "banded", "sparse"}
+        Algebra of the iteration matrix; ``auto`` takes banded where the reordered band is
+        narrow (``BAND_WIDENING``), else dense up to ``DENSE_LIMIT`` unknowns, else sparse.
+        The choice is ``self.linear``; ``self.sparse`` is True unless it is dense.
     force_elements : list
         Applied forces that depend on the state anywhere in q (springs, contact), each
         with ``forces(q, v, t) -> Q`` (n,) and ``jacobians(q, v, t) -> (Q, rows, cols, K, C)``:
@@ -91,6 +95,7 @@ class Model:
         return "dense" if N <= DENSE_LIMIT else "sparse"
 
     def _constraint_pattern(self):
+        """CSR ``(ptr, cols)``: every row of a constraint may touch all of its ``cols``."""
         ptr, cols = [0], []
         for c in self.constraints:
             for _ in range(c.m):
@@ -99,12 +104,17 @@ class Model:
         cols = np.concatenate(cols) if cols else np.zeros(0, np.int64)
         return np.array(ptr, np.int64), cols
 
-    def _coordinate_pattern(self):
-        """(rows, cols) of the coordinate block: cable elements, bodies, constraint
-        Hessians (nonlinear constraints)."""
+    def _cable_pattern(self):
+        """(rows, cols) of the cable's element matrices, in ``Cable.scatter_coo`` order."""
         cab = self.cable
         kk = cab.element.element_dofs.shape[1]
         r, c, _ = cab.scatter_coo(np.zeros((cab.n_elements, kk, kk)))
+        return r, c
+
+    def _coordinate_pattern(self):
+        """(rows, cols) of the coordinate block: cable elements, bodies, constraint
+        Hessians (nonlinear constraints)."""
+        r, c = self._cable_pattern()
         rows, cols = [r], [c]
         for p in self.parts:
             idx = np.arange(p.offset, p.offset + p.n)
@@ -122,10 +132,7 @@ class Model:
     def _band_index(self):
         """Band-storage indices of every entry the banded iteration matrix adds."""
         L, n = self.layout, self.n
-        cab = self.cable
-        kk = cab.element.element_dofs.shape[1]
-        r, c, _ = cab.scatter_coo(np.zeros((cab.n_elements, kk, kk)))
-        self._bi_cable = L.flat(r, c)
+        self._bi_cable = L.flat(*self._cable_pattern())
         self._bi_parts = [L.flat(np.repeat(np.arange(p.offset, p.offset + p.n), p.n),
                                  np.tile(np.arange(p.offset, p.offset + p.n), p.n))
                           for p in self.parts]
