@@ -4,7 +4,8 @@ A model qualifies when the stepper's fused Newton path does (a cable with a comp
 kernel, dense or banded algebra, linear constraints, no bodies or force elements) and every
 constraint's rows are known here: clamps (``NodeClamp``) and brackets on prescribed frames
 (``FrameBracket``), and node ties.  Frames: fixed, rotating about a fixed axis with a swing or
-spin profile, or robot links driven by a ``Trajectory`` (its piecewise polynomials) through
+spin profile, or robot links driven by a trajectory's piecewise polynomials (``Trajectory``,
+the live one of ``cable_sim.runs.live``) through
 the robot's forward kinematics.  ``advance`` then runs many steps in one compiled call
 (``_stepping_kernels.run_steps``); the per-step Python stepper is the reference it equals
 (tested).
@@ -17,8 +18,6 @@ from cable_sim.mechanics.constraints.clamp import NodeClamp
 from cable_sim.mechanics.frames import (FixedFrame, RotatingFrame, SpinProfile,
                                         SwingProfile)
 from cable_sim.mechanics.robot import LinkFrame
-from cable_sim.mechanics.trajectory import Trajectory
-from cable_sim.solvers import _stepping_kernels as _k
 from cable_sim.solvers.errors import SolverError
 from cable_sim.solvers.linear import NO_FACTORS, Factorization
 
@@ -92,8 +91,9 @@ class Program:
             if f is frame:
                 return i
         if isinstance(frame, LinkFrame):
-            if not isinstance(frame.trajectory, Trajectory):
-                raise Unsupported("a live trajectory")
+            if not hasattr(frame.trajectory, "polynomial"):
+                raise Unsupported(f"a trajectory without polynomials "
+                                  f"({type(frame.trajectory).__name__})")
             if self._robot is None:
                 self._robot, self._traj = frame.robot, frame.trajectory
             elif frame.robot is not self._robot or frame.trajectory is not self._traj:
@@ -149,6 +149,11 @@ class Program:
                 col[i] = traj.names.index(ln.joint)
         return parent, origin, Ro, axis, jtype, col, rb.base_origin.astype(float), np.eye(3)
 
+    def refresh_trajectory(self):
+        """Re-read the trajectory's polynomials (a live one grows as samples arrive)."""
+        if self._traj is not None:
+            self.traj = self._traj_arrays()
+
     def _traj_arrays(self):
         breaks, coef = self._traj.polynomial()
         return (np.ascontiguousarray(breaks), np.ascontiguousarray(coef),
@@ -170,6 +175,7 @@ def advance(stepper, program, state, dt, n):
     """``n`` steps of ``dt`` from ``state``: the final state and the block of steps
     ``(t (n,), q (n, nq), v (n, nq), lam (n, m))``.  A step the compiled Newton loop cannot
     converge is taken by the Python stepper (which halves it if it must)."""
+    from cable_sim.solvers import _stepping_kernels as _k   # numba: only a compiled run loads it
     from cable_sim.solvers.generalized_alpha import REFRESH_THETA, State
     st, md = stepper, stepper.model
     h = float(dt)
