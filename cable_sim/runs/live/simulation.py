@@ -35,6 +35,7 @@ from cable_sim.runs.live.clock import SampleClock
 from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter
 from cable_sim.runs.live.health import Health
 from cable_sim.runs.live.install import install
+from cable_sim.runs.live.joints import Rejected, joint_vector
 from cable_sim.runs.live.limits import JointLimits
 from cable_sim.runs.live.shape import centreline_points, point_arrays, snapshot
 from cable_sim.runs.live.state import check_state, fingerprint
@@ -50,12 +51,6 @@ SHAPE_PER_ELEMENT = 8
 WARM_STEPS = 3
 #: Steps counted together (one batched evaluation; the count is the same in any batching).
 COUNT_BATCH = 50
-
-
-class _Rejected(Exception):
-    def __init__(self, kind, message):
-        super().__init__(message)
-        self.kind = kind
 
 
 @dataclass
@@ -155,26 +150,8 @@ class LiveSimulation:
 
     # --- input ------------------------------------------------------------------------------
     def _joint_vector(self, names, positions):
-        names = [self.joint_map.get(n, n) for n in names]
-        positions = np.asarray(positions, float).reshape(-1)
-        if len(names) != len(positions):
-            raise _Rejected("nan", f"{len(names)} names but {len(positions)} positions")
-        index = {n: i for i, n in enumerate(names)}
-        unknown = [n for n in names if n not in self._known]
-        missing = [j for j in self.joints if j not in index]
-        if missing and unknown:
-            raise _Rejected("unknown_joint", f"unknown joint(s) {', '.join(unknown)} and "
-                            f"joint(s) missing: {', '.join(missing)} (the scene has "
-                            f"{', '.join(sorted(self._known))}; map names with the "
-                            "joint_names parameter)")
-        if missing:
-            raise _Rejected("missing_joint", f"joint(s) missing: {', '.join(missing)}")
-        self.health.ignored_joints.update(unknown)
-        q = positions[[index[j] for j in self.joints]]
-        bad = [self.joints[i] for i in np.flatnonzero(~np.isfinite(q))]
-        if bad:
-            raise _Rejected("nan", f"non-finite position for joint(s) {', '.join(bad)}")
-        return q
+        return joint_vector(names, positions, self.joints, self._known, self.joint_map,
+                            self.health.ignored_joints)
 
     def feed(self, stamp, names, positions, receive_time=None, tag=None):
         """Offer one joint sample; the model advances as far as the samples allow.
@@ -205,7 +182,7 @@ class LiveSimulation:
         try:
             s = self.clock.raw_time(stamp, receive_time)
             if not math.isfinite(s):
-                raise _Rejected("nan", "non-finite sample time")
+                raise Rejected("nan", "non-finite sample time")
             self.clock.arrived()
             p = self.clock.propose(s) if self._last is not None else None
             if p is not None and p.prev_tau is not None:
@@ -213,8 +190,8 @@ class LiveSimulation:
             q = self._joint_vector(names, positions)
             why = self.limits.position_violation(q)
             if why:
-                raise _Rejected("position_limit", why)
-        except _Rejected as exc:
+                raise Rejected("position_limit", why)
+        except Rejected as exc:
             if p is not None and p.kind == "ok":  # its time is good: the clock keeps it
                 self.clock.commit(p)
             return self._reject(exc.kind, str(exc))
