@@ -110,7 +110,7 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "warnings": strain_warnings(guard.peak),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
-                   "linear": "sparse" if md.sparse else "dense",
+                   "linear": md.linear,
                    "kernels": sim.cable.element.kernels},
     }
     return summary, sim, state

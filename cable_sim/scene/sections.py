@@ -164,8 +164,11 @@ class SolverSpec:
     constraint_tol: float = key("float", 1e-10, "largest accepted constraint violation, m",
                                 positive=True, high=1.0)
     newton: str = key("str", "modified", "Jacobian reuse", ("modified", "full"))
-    linear: str = key("str", "auto", "dense or sparse linear algebra",
-                      ("auto", "dense", "sparse"))
+    linear: str = key("str", "auto", "linear algebra of the iteration matrix: dense, "
+                      "banded (LAPACK band LU of the reordered KKT matrix), sparse (SuperLU), "
+                      "or auto: banded where its band is narrow, else dense up to 300 "
+                      "unknowns, else sparse (cable_sim/mechanics/model.py)",
+                      ("auto", "dense", "banded", "sparse"))
     kernels: str = key("str", "auto", "element and Newton kernels: numba (compiled), numpy, "
                        "or auto: numba when the run's steps repay loading them (about 0.4 s "
                        "of CPU, against 0.5 ms + 10 us x elements saved a step; "

@@ -104,7 +104,7 @@ def test_deeply_nested_toml_is_an_error(inputs):
 
 def test_largest_mesh_runs(inputs):
     """Reference: MAX_ELEMENTS.  The bound's mesh builds, solves its installed state and
-    steps on the sparse path (a long unloaded cable, so elements stay slender; 2 steps);
+    steps on the banded path (a long unloaded cable, so elements stay slender; 2 steps);
     one more element is a key error, not a run that exhausts memory or the solver."""
     from cable_sim.scene.sections import MAX_ELEMENTS
     rc, out, err = cli("run", "sw.toml", "--json", "--set", f"cable.elements={MAX_ELEMENTS}",
@@ -113,7 +113,7 @@ def test_largest_mesh_runs(inputs):
                        "--set", "solver.max_strain=10")
     assert rc == 0, err
     s = json.loads(out)
-    assert s["steps"] == 2 and s["solver"]["linear"] == "sparse"
+    assert s["steps"] == 2 and s["solver"]["linear"] == "banded"
     rc, _, err = cli("run", "sw.toml", "--set", f"cable.elements={MAX_ELEMENTS + 1}")
     assert rc == 2
     one_line_error(err, "cable.elements", f"<= {MAX_ELEMENTS}")
