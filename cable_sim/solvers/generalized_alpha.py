@@ -93,11 +93,11 @@ class GeneralizedAlpha:
         if compiled is None:
             compiled = model.cable.element.kernels == "numba"
         self.compiled = compiled and _have_newton_kernels()
-        # The fully compiled step: cable-only models with linear constraints, dense algebra,
-        # an element with a compiled force kernel.
+        # The fully compiled step: cable-only models with linear constraints, dense or
+        # banded algebra, an element with a compiled force kernel.
         self._kernel = model.cable.element.kernel
         self._fused = (self.compiled and not model.parts and not model.force_elements
-                       and not model.sparse
+                       and model.linear != "sparse"
                        and model.linear_constraints and newton == "modified"
                        and self._kernel is not None)
         self.rho_inf = rho_inf
@@ -168,10 +168,10 @@ class GeneralizedAlpha:
             f = self._fact
             from cable_sim.solvers._newton_kernels import cable_newton
             code, it_new, err, phimax = cable_newton(
-                q, v, qdd, abar, lam, md.M, md.loads, B, g, kern.kind, kern.floats, kern.ints, tau,
-                f.lu, f.piv, ck, bp, gamma / (beta * h), 1.0 / (beta * h * h), self.tol,
-                self.constraint_tol, self.max_iter, refreshed, it, prev, REFRESH_THETA,
-                md.cable.band)
+                q, v, qdd, abar, lam, md.M_band, md.loads, B, md.B_ptr, md.B_cols, g,
+                kern.kind, kern.floats, kern.ints, tau, *f.kernel_args, ck, bp,
+                gamma / (beta * h), 1.0 / (beta * h * h), self.tol, self.constraint_tol,
+                self.max_iter, refreshed, it, prev, REFRESH_THETA)
             self.stats["newton_iterations"] += it_new - it
             it, prev = it_new, err
             if code == 0:
