@@ -9,7 +9,7 @@ half cycles) unless ``--repeating`` says it is one period of a repeating motion.
 import dataclasses
 import math
 
-from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
+from cable_sim.fatigue.methods import COMPRESSIVE_MEAN, MEAN_STRESS_METHODS
 from cable_sim.io.jsonio import dumps
 from cable_sim.io.tables import read_column
 from cable_sim.scene import FatigueSpec, SceneError, load_scene
@@ -34,6 +34,9 @@ def add_fatigue_args(p):
     p.add_argument("--gamma", type=float, help="Walker exponent, (0, 1]")
     p.add_argument("--methods", help="comma-separated mean-stress corrections (default: the "
                    "scene's, else goodman,gerber,none when --Su is given, else none)")
+    p.add_argument("--compressive-mean", dest="compressive_mean", choices=COMPRESSIVE_MEAN,
+                   help="goodman, gerber, soderberg at a compressive mean: tension_only (no "
+                   "credit) or credit (default: the scene's, else tension_only)")
     p.add_argument("--scale", type=float, help="multiply the column by this (default: the "
                    "scene's stress_factor, else 1)")
     p.add_argument("--hysteresis", type=float, help="rainflow gate width (default: the "
@@ -108,6 +111,8 @@ def fatigue_spec(args):
         v = _option(args, name, flag, positive=name == "scale")
         if v is not None:
             changes[key] = v
+    if args.compressive_mean is not None:
+        changes["compressive_mean"] = args.compressive_mean
     if args.methods is not None:
         methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
         for m in methods:

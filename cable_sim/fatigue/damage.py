@@ -42,7 +42,8 @@ def cycle_damage(cycles, curve, method="none", **material):
     method : str, optional
         Mean-stress correction; ``"none"`` ignores the mean.
     **material
-        ``Su``, ``Sy``, ``sigma_f``, ``gamma`` as the stress-life method needs them.
+        ``Su``, ``Sy``, ``sigma_f``, ``gamma`` as the stress-life method needs them, and
+        ``compressive_mean`` (see :func:`equivalent_amplitude`).
 
     Returns
     -------
@@ -96,7 +97,8 @@ def _material_params(material):
     if hasattr(material, "mean_stress_params"):
         material = material.mean_stress_params()
     # Other entries (E, density, ...) may ride along in a material record.
-    return {k: v for k, v in dict(material).items() if k in ("Su", "Sy", "sigma_f", "gamma")}
+    return {k: v for k, v in dict(material).items()
+            if k in ("Su", "Sy", "sigma_f", "gamma", "compressive_mean")}
 
 
 def analyse_history(values, curve, methods=("goodman", "gerber", "none"), material=None,
@@ -112,7 +114,8 @@ def analyse_history(values, curve, methods=("goodman", "gerber", "none"), materi
     methods : sequence of str, optional
         Mean-stress corrections to compare (the paper compares Goodman, Gerber, none).
     material : mapping or FatigueMaterial, optional
-        ``Su``, ``Sy``, ``sigma_f``, ``gamma``; only those a method needs are used.
+        ``Su``, ``Sy``, ``sigma_f``, ``gamma``; only those a method needs are used; and
+        ``compressive_mean`` (``"tension_only"`` or ``"credit"``).
     closed : bool, optional
         True (default) counts the history as one period of a repeating motion
         (:func:`count_cycles_closed`, all full cycles); False counts it once, residue

@@ -16,11 +16,22 @@ swt        ``sqrt(sigma_max sigma_a)`` (Smith, Watson, Topper 1970) --
 walker     ``sigma_max^(1 - gamma) sigma_a^gamma`` (Walker 1970)   ``gamma``
 ========== ======================================================= ==================
 
-Compressive means: goodman, gerber and soderberg clip a compressive mean to zero, i.e.
-no credit is taken for it (the conservative choice; Gerber's parabola would otherwise
-*penalise* compression like tension, which tests do not show); morrow applies
-its formula to both signs, so a compressive mean lowers the equivalent amplitude; swt
-and walker act through ``sigma_max`` and give zero (no damage) when ``sigma_max <= 0``.
+Compressive means (``sigma_m < 0``), for goodman, gerber and soderberg as
+``compressive_mean`` says:
+
+* ``"tension_only"`` (default): clipped to zero, no credit taken, ``sigma_ar = sigma_a``
+  (the conservative choice; Gerber's parabola as written would *penalise* compression
+  like tension, which tests do not show);
+* ``"credit"``: the correction carried into compression, so the life is longer than
+  without a correction: goodman ``sigma_a / (1 + |sigma_m| / Su)``, gerber
+  ``sigma_a / (1 + (sigma_m / Su)^2)`` (the parabola mirrored), soderberg
+  ``sigma_a / (1 + |sigma_m| / Sy)``.  Commercial tools' plain Goodman and Gerber do this
+  (their "tension only" variants clip); the lives of Yoon, Park & Yim (2008) Table 3
+  show it (README, "Table 3 as the paper computed it").
+
+morrow applies its formula to both signs, so a compressive mean lowers the equivalent
+amplitude, whatever ``compressive_mean`` says; swt and walker act through ``sigma_max``
+and give zero (no damage) when ``sigma_max <= 0``.
 A mean at or beyond the strength in the denominator (``Su``, ``Sy`` or ``sigma_f'``)
 is static failure: the equivalent amplitude is ``inf`` (no NaN, no warning), which an
 S-N curve turns into zero life.
@@ -33,7 +44,7 @@ Stresses in Pa.
 
 import numpy as np
 
-from .methods import MEAN_STRESS_METHODS
+from .methods import COMPRESSIVE_MEAN, MEAN_STRESS_METHODS
 
 __all__ = ["METHODS", "equivalent_amplitude"]
 
@@ -49,7 +60,7 @@ def _divide_or_inf(num, den):
 
 
 def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, sigma_f=None,
-                         gamma=None):
+                         gamma=None, compressive_mean="tension_only"):
     """Fully reversed stress amplitude equivalent to cycles with a mean stress.
 
     Parameters
@@ -69,6 +80,9 @@ def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, si
         Fatigue strength coefficient ``sigma_f'`` in Pa (morrow).
     gamma : float, optional
         Walker exponent, ``0 < gamma <= 1`` (walker; 0.5 is SWT).
+    compressive_mean : {"tension_only", "credit"}, optional
+        How goodman, gerber and soderberg treat ``sigma_m < 0``: clipped to zero (no
+        credit, the default) or the formula carried into compression (a longer life).
 
     Returns
     -------
@@ -79,8 +93,8 @@ def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, si
     Raises
     ------
     ValueError
-        For an unknown method, a missing or non-positive parameter, a negative
-        amplitude, or NaN input.
+        For an unknown method or ``compressive_mean``, a missing or non-positive
+        parameter, a negative amplitude, or NaN input.
     """
     if method not in METHODS:
         raise ValueError(f"unknown mean-stress method {method!r}; choose from {METHODS}")
@@ -89,6 +103,9 @@ def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, si
         value = params[need]
         if value is None or not value > 0:
             raise ValueError(f"mean-stress method {method!r} needs {need} > 0, got {value!r}")
+    if compressive_mean not in COMPRESSIVE_MEAN:
+        raise ValueError(f"unknown compressive_mean {compressive_mean!r}; choose from "
+                         f"{COMPRESSIVE_MEAN}")
     if method == "walker" and gamma > 1:
         raise ValueError(f"Walker exponent gamma must be in (0, 1], got {gamma!r}")
     sa = np.asarray(amplitude, dtype=np.float64)
@@ -103,8 +120,13 @@ def equivalent_amplitude(amplitude, mean, method="none", *, Su=None, Sy=None, si
         out = sa.astype(np.float64, copy=True)
     elif method in ("goodman", "gerber", "soderberg"):
         strength = Sy if method == "soderberg" else Su
-        ratio = np.maximum(sm, 0.0) / strength  # compressive mean: no credit taken
-        den = 1.0 - (ratio * ratio if method == "gerber" else ratio)
+        if compressive_mean == "credit":
+            ratio = sm / strength
+            # Gerber mirrored: 1 - r|r| is 1 + r^2 for a compressive mean
+            den = 1.0 - (ratio * np.abs(ratio) if method == "gerber" else ratio)
+        else:
+            ratio = np.maximum(sm, 0.0) / strength  # compressive mean: no credit taken
+            den = 1.0 - (ratio * ratio if method == "gerber" else ratio)
         out = _divide_or_inf(sa, den)
     elif method == "morrow":
         out = _divide_or_inf(sa, 1.0 - sm / sigma_f)

@@ -7,7 +7,7 @@ radians.  ``[[name]]`` tables (arrays of tables) are tuples of their dataclass i
 import math
 from dataclasses import dataclass
 
-from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
+from cable_sim.fatigue.methods import COMPRESSIVE_MEAN, MEAN_STRESS_METHODS
 from cable_sim.mechanics.elements.registry import ELEMENT_KINDS, INTEGRATIONS
 from cable_sim.mechanics.section import Section
 from cable_sim.mechanics.strain import QUANTITIES
@@ -279,6 +279,13 @@ class FatigueSpec:
     methods: tuple = key("strs", [], "mean-stress corrections to compare (default: goodman, "
                          "gerber and none when fatigue.Su is given, else none)",
                          tuple(MEAN_STRESS_METHODS))
+    compressive_mean: str = key("str", "tension_only", "goodman, gerber and soderberg at a "
+                                "mean sigma_m < 0: tension_only clips it to zero (no credit); "
+                                "credit carries the formula into compression, a longer life "
+                                "(goodman sigma_a / (1 - sigma_m/Su), gerber sigma_a / (1 + "
+                                "(sigma_m/Su)^2)), as commercial tools' plain Goodman and "
+                                "Gerber and the paper's Table 3",
+                                COMPRESSIVE_MEAN)
     hysteresis: float = key("float", 0.0, "rainflow hysteresis gate, units of the scaled "
                             "quantity", low=0.0)
     closed: bool = key("bool", False, "count a non-repeating run as one closed cycle")

@@ -91,3 +91,63 @@ def test_bad_input():
         equivalent_amplitude(-1.0, 0.0, "none")
     with pytest.raises(ValueError, match="NaN"):
         equivalent_amplitude(1.0, np.nan, "none")
+
+
+def _credit_by_hand(method, sa, sm):
+    """The formulas carried into compression (``compressive_mean = "credit"``): Goodman's
+    and Soderberg's lines as written, Gerber's parabola mirrored, 1 + (sm/Su)^2 (the
+    convention of FE-Fatigue's plain Goodman and Gerber that Yoon et al. 2008 Table 3 shows)."""
+    if method == "goodman":
+        return sa / (1 - sm / SU)
+    if method == "gerber":
+        return sa / (1 - (sm / SU) ** 2) if sm >= 0 else sa / (1 + (sm / SU) ** 2)
+    if method == "soderberg":
+        return sa / (1 - sm / SY)
+    return _by_hand(method, sa, sm)
+
+
+@pytest.mark.parametrize("method", MEAN_STRESS_METHODS)
+@pytest.mark.parametrize("sm", [-60e6, -30e6, 0.0, 10e6, 40e6])
+def test_credit_formulas(method, sm):
+    """compressive_mean = "credit" equals the carried-over formula; tensile means and the
+    other methods are the same as with the default."""
+    sa = 20e6
+    got = equivalent_amplitude(sa, sm, method, compressive_mean="credit", **PARAMS)
+    assert got == pytest.approx(_credit_by_hand(method, sa, sm), rel=1e-14)
+    if sm >= 0 or method not in ("goodman", "gerber", "soderberg"):
+        assert got == equivalent_amplitude(sa, sm, method, **PARAMS)
+
+
+def test_credit_closed_form_values():
+    """Round numbers: sm = -Su/2 gives Goodman sa / 1.5 and Gerber sa / 1.25; sm = -Sy
+    gives Soderberg sa / 2 (no static failure on the compressive side, however large)."""
+    sa = 30e6
+    assert equivalent_amplitude(sa, -SU / 2, "goodman", Su=SU,
+                                compressive_mean="credit") == pytest.approx(20e6, rel=1e-15)
+    assert equivalent_amplitude(sa, -SU / 2, "gerber", Su=SU,
+                                compressive_mean="credit") == pytest.approx(24e6, rel=1e-15)
+    assert equivalent_amplitude(sa, -SY, "soderberg", Sy=SY,
+                                compressive_mean="credit") == pytest.approx(15e6, rel=1e-15)
+    big = equivalent_amplitude(sa, np.array([-SU, -10 * SU]), "gerber", Su=SU,
+                               compressive_mean="credit")
+    np.testing.assert_allclose(big, [sa / 2, sa / 101], rtol=1e-15)
+
+
+def test_credit_life_ratios_of_table3_row_c():
+    """One cycle at sm = -0.083 Su on a Basquin line of m = 6.85: Goodman and Gerber lives
+    over the uncorrected are (1 + 0.083)^m = 1.727 and (1 + 0.083^2)^m = 1.048, the
+    ratios of Yoon et al. (2008) Table 3 row C (9.62e6 / 5.57e6 and 5.84e6 / 5.57e6)."""
+    from cable_sim.fatigue import BasquinCurve, miner_damage
+    curve = BasquinCurve(m=6.85, Sc=50e6, Nc=1e6)
+    cyc = [[2 * 20e6, -0.083 * SU, 1.0]]
+    life = {m: 1 / miner_damage(cyc, curve, m, Su=SU, compressive_mean="credit")
+            for m in ("goodman", "gerber", "none")}
+    assert life["goodman"] / life["none"] == pytest.approx(9.62e6 / 5.57e6, rel=0.01)
+    assert life["gerber"] / life["none"] == pytest.approx(5.84e6 / 5.57e6, rel=0.01)
+    default = 1 / miner_damage(cyc, curve, "goodman", Su=SU)
+    assert default == pytest.approx(life["none"], rel=1e-14)
+
+
+def test_bad_compressive_mean():
+    with pytest.raises(ValueError, match="compressive_mean"):
+        equivalent_amplitude(1.0, -1.0, "goodman", Su=SU, compressive_mean="ignore")
