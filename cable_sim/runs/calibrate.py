@@ -86,7 +86,6 @@ def simulate_displacements(scene, meas):
 def calibrate(scene, meas, keys, bounds=None, max_sims=400, progress=False):
     """Fit ``keys`` of ``scene`` to ``meas``; returns a dict report (see module docstring)."""
     from scipy.optimize import least_squares   # slow imports, only when fitting
-    from scipy.stats import t as student_t
     keys = [_key(k) for k in keys]
     x0 = []
     for k in keys:
@@ -124,38 +123,48 @@ def calibrate(scene, meas, keys, bounds=None, max_sims=400, progress=False):
     x = res.x if res.cost * 2 <= best["cost"] + 1e-30 else best["x"]
     J = res.jac * scale                          # d(residual in m) / d(log p)
     r_m = res.fun * scale
-    m, p = r_m.size, len(keys)
-    dof = max(m - p, 1)
-    s2 = float(r_m @ r_m) / dof
-    JTJ = J.T @ J
-    sv = np.linalg.svd(J, compute_uv=False)
-    rank_ok = sv[-1] > 1e-8 * sv[0] if len(sv) else True
-    cov = np.linalg.pinv(JTJ) * s2
-    sd_log = np.sqrt(np.clip(np.diag(cov), 0, None))
-    corr = cov / np.outer(sd_log, sd_log) if np.all(sd_log > 0) else np.full((p, p), np.nan)
-    values = np.exp(x)
-    tq = student_t.ppf(0.975, dof)
-    unident = []
-    for i in range(p):
-        for j in range(i + 1, p):
-            if not rank_ok or abs(corr[i, j]) > 0.995:
-                unident.append([keys[i], keys[j]])
+    m = r_m.size
+    st = fit_statistics(J, r_m, keys)
     fitted = {}
     for i, k in enumerate(keys):
-        fitted[k] = {"value": float(values[i]), "start": float(math.exp(x0[i])),
-                     "std_error": float(values[i] * sd_log[i]),
-                     "ci95": [float(math.exp(x[i] - tq * sd_log[i])),
-                              float(math.exp(x[i] + tq * sd_log[i]))]}
+        fitted[k] = {"value": float(math.exp(x[i])), "start": float(math.exp(x0[i])),
+                     "std_error": float(math.exp(x[i]) * st["std"][i]),
+                     "ci95": [float(math.exp(x[i] - st["t95"] * st["std"][i])),
+                              float(math.exp(x[i] + st["t95"] * st["std"][i]))]}
+    corr, unident = st["correlation"], st["not_identifiable"]
     converged = res.success and res.status > 0 and count["n"] < max_sims
     fragment = "\n".join(f"{k} = {fitted[k]['value']:.6g}" for k in keys)
     return {"fitted": fitted, "rms_residual_m": float(math.sqrt(np.mean(r_m**2))),
             "simulations": count["n"], "converged": bool(converged),
             "message": res.message if converged else f"did not converge: {res.message} "
                                                      "(best point found is reported)",
-            "correlation": {keys[i]: {keys[j]: float(corr[i, j]) for j in range(p)}
-                            for i in range(p)},
-            "not_identifiable": unident, "samples": int(m), "scene_fragment": fragment,
+            "correlation": corr, "not_identifiable": unident, "samples": int(m),
+            "scene_fragment": fragment,
             "set_arguments": [f"--set {k}={fitted[k]['value']:.6g}" for k in keys]}
+
+
+def fit_statistics(J, r, names, max_correlation=0.995):
+    """Uncertainty of a least-squares optimum from its Jacobian ``J`` (m, p) and residuals
+    ``r`` (m,): the covariance ``s^2 (J^T J)^-1`` (``s^2 = r.r / (m - p)``), standard errors
+    ``std`` of the parameters as ``J`` differentiates them, the Student-t factor ``t95``
+    of 95 % intervals, ``correlation`` ``{a: {b: value}}``, and the pairs ``names`` that
+    are ``not_identifiable`` together (correlation beyond ``max_correlation`` in
+    magnitude, or a rank-deficient ``J``)."""
+    from scipy.stats import t as student_t
+    m, p = J.shape
+    dof = max(m - p, 1)
+    s2 = float(r @ r) / dof
+    sv = np.linalg.svd(J, compute_uv=False)
+    rank_ok = sv[-1] > 1e-8 * sv[0] if len(sv) and sv[0] > 0 else False
+    cov = np.linalg.pinv(J.T @ J) * s2
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    corr = cov / np.outer(sd, sd) if np.all(sd > 0) else np.full((p, p), np.nan)
+    unident = [[names[i], names[j]] for i in range(p) for j in range(i + 1, p)
+               if not rank_ok or abs(corr[i, j]) > max_correlation]
+    return {"std": sd, "t95": float(student_t.ppf(0.975, dof)), "dof": dof,
+            "correlation": {names[i]: {names[j]: float(corr[i, j]) for j in range(p)}
+                            for i in range(p)},
+            "not_identifiable": unident, "rank_ok": bool(rank_ok)}
 
 
 def plot_fit(path, scene, meas, report):
