@@ -1,4 +1,4 @@
-"""The ``cable-sim`` command line: run, life, fatigue, study, calibrate, batch, view.
+"""The ``cable-sim`` command line: run, life, fatigue, study, calibrate, table3, batch, view.
 
 The one place that wires in ``ros_node`` (bag reading) and ``viz`` (Rerun).  Exit status:
 0 done; 1 a batch run failed; 2 bad input (a file, key, value or sample: one line naming
@@ -14,6 +14,7 @@ from cable_sim.cli.calibrate import add_calibrate_args
 from cable_sim.cli.common import add_scene_args
 from cable_sim.cli.fatigue import add_fatigue_args
 from cable_sim.cli.study import add_study_args
+from cable_sim.cli.table3 import add_table3_args
 from cable_sim.cli.view import add_view_args
 from cable_sim.io.errors import InputError
 from cable_sim.solvers.errors import SolverError
@@ -38,6 +39,9 @@ COMMANDS = {
               "step and element variants", add_study_args, "study", "cmd_study"),
     "calibrate": ("fit cable parameters to a measured clamped-cable test by nonlinear least "
                   "squares", add_calibrate_args, "calibrate", "cmd_calibrate"),
+    "table3": ("compare a scene's lives with the paper's Table 3, all 18 cells; --fit fits "
+               "its unpublished assumptions (S-N line, cable route, poses) to them",
+               add_table3_args, "table3", "cmd_table3"),
     "batch": ("run a manifest of scene variants (sweeps, trajectories) in parallel; "
               "resumable", add_batch_args, "batch", "cmd_batch"),
     "view": ("convert a run folder or a bag into a Rerun recording", add_view_args, "view",
