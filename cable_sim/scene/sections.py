@@ -164,12 +164,24 @@ class SolverSpec:
     constraint_tol: float = key("float", 1e-10, "largest accepted constraint violation, m",
                                 positive=True, high=1.0)
     newton: str = key("str", "modified", "Jacobian reuse", ("modified", "full"))
-    linear: str = key("str", "auto", "dense or sparse linear algebra",
-                      ("auto", "dense", "sparse"))
-    kernels: str = key("str", "numba", "element kernels", ("numba", "numpy"))
+    linear: str = key("str", "auto", "linear algebra of the iteration matrix: dense, "
+                      "banded (LAPACK band LU of the reordered KKT matrix), sparse (SuperLU), "
+                      "or auto: banded where its band is narrow, else dense up to 300 "
+                      "unknowns, else sparse (cable_sim/mechanics/model.py)",
+                      ("auto", "dense", "banded", "sparse"))
+    kernels: str = key("str", "auto", "element and Newton kernels: numba (compiled), numpy, "
+                       "or auto: numba when the run's steps repay loading them (about 0.4 s "
+                       "of CPU, against 0.5 ms + 10 us x elements saved a step; "
+                       "cable_sim/runs/kernel_choice.py), numpy otherwise",
+                       ("auto", "numba", "numpy"))
     error_estimate: str = key("str", "auto", "companion runs for the error estimate (auto: "
-                              "both for dynamic scenes, mesh_doubling for static ones)",
-                              ("auto", "both", "step_doubling", "mesh_doubling", "none"))
+                              "coarse, one companion on half the elements at twice the step; "
+                              "both: at twice the step and on twice the elements)",
+                              ("auto", "coarse", "both", "step_doubling", "mesh_doubling",
+                               "none"))
+    max_error: float = key("float", 0.1, "error estimate of the life (or, without a life, of "
+                           "the reactions) above which the run warns, naming the mesh that "
+                           "would meet it (relative)", positive=True, high=1e3)
     max_strain: float = key("float", 0.3, "largest principal Green-Lagrange strain a run may "
                             "reach; beyond it the run stops (exit 3): the St. Venant-Kirchhoff "
                             "material turns unstable in compression at -1/3; above 0.1 "
