@@ -94,6 +94,9 @@ def _shorten(argv, folder):
     if cmd == "study":
         argv = [a if not re.fullmatch(r"\d+", a) or argv[argv.index(a) - 1] != "--levels"
                 else "2" for a in argv]
+    if cmd == "table3":                   # no converged companion; a fit of 2 simulations
+        argv = argv + ["--converged", "0"]
+        return (argv + ["--max-sims", "2"], (0, 4)) if "--fit" in argv else (argv, (0,))
     if cmd == "calibrate":
         return argv + ["--max-sims", "3"], (0, 4)
     if cmd == "batch":

@@ -19,7 +19,7 @@ def add_table3_args(p):
                    "route_curvature, swing, pose2_at; clamp_angle on request)")
     p.add_argument("--max-sims", type=int, default=300,
                    help="simulation budget of the fit (default %(default)s)")
-    p.add_argument("--converged", type=int, default=12, metavar="N",
+    p.add_argument("--converged", type=int, default=16, metavar="N",
                    help="also run the same assumptions on the default element with N "
                    "elements (0: not; default %(default)s)")
     p.add_argument("--out", help="write table3.json and, with --fit, fitted.toml here")

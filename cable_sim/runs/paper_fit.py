@@ -43,6 +43,7 @@ import numpy as np
 
 from cable_sim.io.progress import Progress
 from cable_sim.runs.calibrate import fit_statistics
+from cable_sim.runs.kernel_choice import choose_kernels
 from cable_sim.runs.table3 import CAP, compare, lives_from_cycles, residuals, run_cycles
 from cable_sim.scene import SceneError, variant
 from cable_sim.solvers.errors import SolverError
@@ -220,6 +221,8 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
         raise SceneError(f"--fit: unknown assumption(s) {', '.join(unknown)} (known: "
                          f"{', '.join(ASSUMPTIONS)})")
     check_cycle(scene)
+    # one choice of "auto" kernels for every trial, at the budget's number of runs
+    scene = variant(scene, {"solver.kernels": choose_kernels(scene, repeats=max_sims)})
     names = list(names)
     start = {n: current(scene, n) for n in names}
     x0 = np.array([_to_x(n, start[n]) for n in names])

@@ -121,10 +121,10 @@ def compare(lives):
             "ordering_all": all(order.values())}
 
 
-def converged_variant(scene, elements=12):
+def converged_variant(scene, elements=16):
     """The same scene on the default element and a converged mesh (the strain recovered
     as that element does best): what the paper's discretisation error is measured against
-    (README, "Work-precision": 6 to 24 elements within 6 % on the paper's motion)."""
+    (README, "Work-precision": 16 elements within 2 % of 32 on the paper's motion)."""
     return variant(scene, {"cable.element": "ancf_cable", "cable.elements": elements,
                            "cable.strain_recovery": "auto"})
 
