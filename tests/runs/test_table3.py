@@ -6,6 +6,7 @@ fit must return them); the README's printed table (the shipped scene must reprod
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -122,6 +123,36 @@ def test_fit_recovers_known_parameters_of_a_synthetic_table():
     assert rep["not_identifiable"] == [["fatigue.Sc", "swing"]]
 
 
+def _readme_table():
+    """The README's Table 3 comparison: {(point, method): (paper, model)}."""
+    text = (ROOT / "README.md").read_text()
+    block = text[text.index("<!-- table3:begin -->"):text.index("<!-- table3:end -->")]
+    rows = {}
+    for m in re.finditer(r"^\|\s*([A-F])\s*\|\s*(elem\d_\w+)\s*\|\s*(\w+)\s*\|\s*([\d.e+-]+)"
+                         r"\s*\|\s*([\d.e+-]+)\s*\|", block, re.M):
+        rows[(m.group(2), m.group(3))] = (float(m.group(4)), float(m.group(5)))
+    return rows
+
+
+def test_shipped_scene_reproduces_the_readme_table():
+    """The shipped scenes/paper_table3.toml gives the README's 18 lives (to their 3
+    printed digits), and the rms and the rows ordered as the paper's that the README states
+    (the issue's goals, rms < 0.3 and six rows, are not reached: README)."""
+    sc = load_scene(SCENE)
+    cycles, _ = table3.run_cycles(sc)
+    cmp = table3.compare(table3.lives_from_cycles(cycles, sc.fatigue))
+    printed = _readme_table()
+    assert len(printed) == 18
+    for c in cmp["cells"]:
+        paper, model = printed[(c["point"], c["method"])]
+        assert paper == pytest.approx(c["paper"], rel=1e-12)
+        assert model == pytest.approx(c["model"], rel=6e-3), c
+    text = (ROOT / "README.md").read_text()
+    bad = [k for k, ok in cmp["ordering"].items() if not ok]
+    assert f"rms of log10(life) over the 18 cells {cmp['rms_log10']:.3f}" in text
+    assert f"the paper's order in {6 - len(bad)}/6 rows" in text
+
+
 def test_table3_command(tmp_path):
     """``cable-sim table3`` prints all 18 cells and the rms; --json has them."""
     rc, out, err = cli("table3", str(SCENE), "--converged", "0", "--quiet")
@@ -154,9 +185,9 @@ def test_straight_route_element_curvatures_lie_on_a_line():
     """Reference: beam statics.  A cable loaded only at its ends carries a moment linear in
     arc length; with three ANCF 3243 elements each element's bending strain is one number
     (its section gradients are linear along it), so the three lie on a line: M1 - 2 M2 + M3
-    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.84, -0.80,
-    -0.79 (README), is 1.65 off that line, twice its largest value (the line through its
-    first two elements gives -2.44 for the third)."""
+    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.84, -0.82,
+    -0.81 (README, m = 7), is 1.68 off that line, twice its largest value (the line through
+    its first two elements gives -2.48 for the third)."""
     sc = paper_fit.apply(load_scene(SCENE), {"clamp_x": -0.225, "clamp_z": 0.495,
                                               "clamp_angle": 0.0, "route_curvature": 0.0})
     M, N = _bending_axial(_slopes(sc))
@@ -169,7 +200,7 @@ def test_curved_route_bends_the_pattern_only_with_a_large_axial_part():
     """A curved route (curvature -4 1/m, leaving the clamp upwards) placed so that the
     element bending is exactly Table 3's pattern (+1, -1, -1: the clamp position solved
     from three runs, the response being affine in it) carries an axial stress of at least
-    0.4 of the bending in every element, where Table 3's top / bottom lives imply 0.09 to
+    0.4 of the bending in every element, where Table 3's top / bottom lives imply 0.06 to
     0.19 (README)."""
     base = paper_fit.apply(load_scene(SCENE), {"clamp_angle": math.pi / 2,
                                                "route_curvature": -4.0})
