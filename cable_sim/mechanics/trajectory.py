@@ -147,6 +147,9 @@ class Trajectory:
     interpolation: str = "quintic"
     repeat: int = 1
     source: str = "trajectory"
+    #: joints the scene's motion does not drive, held at these values (their columns are
+    #: constant), joint name -> value
+    held: dict = None
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float) - float(self.t[0])

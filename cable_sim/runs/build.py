@@ -26,6 +26,8 @@ from cable_sim.mechanics.robot_model import RobotParts
 from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
                                             validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
+from cable_sim.runs.dresspack import (FrozenTime, aligned_chains, build_route, clip_targets,
+                                      held_joints, hold_notice, needs_twist, spin_needs_twist)
 from cable_sim.scene import SceneError
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
 
@@ -46,19 +48,28 @@ class Simulation:
     robot: RobotParts = None
     trajectory: object = None
     v0: np.ndarray = None
+    #: the routed cable's clips, guides, springs and mounting (``runs.dresspack.Route``)
+    route: object = None
+    #: the mounting's model (holds moving from the manufactured shape to the route)
+    mount_model: Model = None
+    #: one-line notices of the build (held joints)
+    notices: list = None
 
     def tip(self, q):
         """Position of the cable's free end (last node of the last chain), world frame, m."""
         return q[self.tip_index: self.tip_index + 3].copy()
 
 
-def make_cable(scene):
-    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections."""
+def make_cable(scene, targets=None):
+    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections (laid out
+    from the first clips' installation poses ``targets`` in a routed scene)."""
     c = scene.cable
     chains = [ChainShape(c.length, c.elements, c.origin, c.axis, c.width_direction,
                          c.curvature)]
     chains += [ChainShape(d.length, d.elements, d.origin, d.axis, d.width_direction,
                           d.curvature) for d in scene.cables]
+    if targets:
+        chains = aligned_chains(scene, chains, targets)
     return Cable(chains, c.element, scene.section_spec,
                  Material(c.youngs_modulus, c.shear_modulus, c.density), damping=c.damping,
                  kernels=scene.solver.kernels, integration=c.integration)
@@ -134,8 +145,16 @@ def make_trajectory(scene, robot, samples=None):
     validate_samples(t, list(names), P, vel, known_joints=set(robot.joint_names),
                      velocity_limits=robot.velocity_limits(), source=where)
     _check_magnitudes(np.asarray(t, float), np.asarray(P, float), tr.repeat, where)
+    held, values = held_joints(scene, robot, list(names))
+    if held:
+        # undriven joints held at their installation values: constant columns
+        P = np.hstack([np.asarray(P, float), np.tile(values, (len(t), 1))])
+        if vel is not None:
+            vel = np.hstack([np.asarray(vel, float), np.zeros((len(t), len(held)))])
+        names = list(names) + held
     traj = Trajectory(list(names), np.asarray(t, float), np.asarray(P, float), vel,
-                      resolve_interpolation(tr.interpolation, t), tr.repeat, source=where)
+                      resolve_interpolation(tr.interpolation, t), tr.repeat, source=where,
+                      held=dict(zip(held, values)))
     return traj
 
 
@@ -171,14 +190,18 @@ def build(scene, trajectory_samples=None, trajectory=None):
 
 
 def _build(scene, samples, traj):
-    cable = make_cable(scene)
     g = np.asarray(scene.scene.gravity, float)
     robot = make_robot(scene)
     parts = None
     q_parts, v_parts, bodies = [], [], []
+    if robot is not None and traj is None:
+        traj = make_trajectory(scene, robot, samples)
+    targets = clip_targets(scene, robot, traj) if scene.routed else None
+    cable = make_cable(scene, targets)
+    notices = []
+    if isinstance(traj, Trajectory) and traj.held:
+        notices.append(hold_notice(list(traj.held), list(traj.held.values())))
     if robot is not None:
-        if traj is None:
-            traj = make_trajectory(scene, robot, samples)
         try:
             parts = RobotParts(robot, traj, g, scene.robot.mode, cable.n)
         except RobotError as exc:
@@ -189,6 +212,16 @@ def _build(scene, samples, traj):
     jbodies, jq, jcons = junctions(scene, cable, q0, offset)
     q0 = np.concatenate([q0] + jq)
     bodies += jbodies
+    route = None
+    if scene.routed:
+        why = needs_twist(scene, robot, traj, targets) if not cable.has_vector("r_y") else None
+        if why:
+            raise SceneError(f"{scene.path}: {why}")
+        route = build_route(scene, cable, parts, q0, len(q0), targets)
+        q0 = np.concatenate([q0, np.asarray(route.slide_q0, float)])
+    why = spin_needs_twist(scene, cable) if not scene.has_robot else None
+    if why:
+        raise SceneError(f"{scene.path}: {why}")
     loads = np.zeros(len(q0))
     if np.any(g != 0.0):  # a scene builds only what it needs
         loads[: cable.n] += cable.gravity(g)
@@ -197,17 +230,28 @@ def _build(scene, samples, traj):
     tip = cable.tip_offset
     loads[tip: tip + 3] += scene.load.tip_force
     cons = attachments(scene, parts, cable, q0)
-    if parts is not None:
-        cons += parts.constraints
-    cons += jcons
-    model = Model(cable, q0, cons, loads, parts=bodies, linear=scene.solver.linear)
+    robot_cons = list(parts.constraints) if parts is not None else []
+    cons += robot_cons + jcons
+    slides = route.slides if route is not None else []
+    forces = []
+    mount_model = None
+    if route is not None:
+        cons += route.clips
+        forces += route.springs
+        mount_model = Model(cable, q0, [FrozenTime(c) for c in robot_cons + jcons]
+                            + route.mount_constraints, np.zeros(len(q0)),
+                            parts=bodies + slides, linear=scene.solver.linear)
+    model = Model(cable, q0, cons, loads, parts=bodies + slides, linear=scene.solver.linear,
+                  force_elements=forces)
     sv = scene.solver
     stepper = GeneralizedAlpha(model, rho_inf=sv.rho_inf, tol=sv.tol, newton=sv.newton,
                                constraint_tol=sv.constraint_tol)
     v0 = None
     if parts is not None:
-        v0 = np.concatenate([np.zeros(cable.n)] + v_parts + [np.zeros(12)] * len(jbodies))
-    return Simulation(scene, cable, model, stepper, tip, parts, traj, v0)
+        v0 = np.concatenate([np.zeros(cable.n)] + v_parts + [np.zeros(12)] * len(jbodies)
+                            + [np.zeros(len(slides))])
+    return Simulation(scene, cable, model, stepper, tip, parts, traj, v0, route, mount_model,
+                      notices)
 
 
 def _anchor(scene, parts, link, where):
@@ -239,7 +283,10 @@ def attachments(scene, parts, cable, q0):
     ``[attach]`` for the first cable of a robot scene, and each ``[[cables]]`` entry's."""
     src = scene.path
     cons = []
-    if parts is None:
+    routed0 = any(c.chain == 0 for c in scene.clips)
+    if routed0:
+        pass        # the route's clips hold the first cable
+    elif parts is None:
         nv = cable.coords_per_node
         frame = clamp_frame(scene, cable.q_ref[:3])
         cons.append(NodeClamp(0, cable.element.vectors, cable.q_ref[:nv], frame, 0.0,
@@ -254,6 +301,8 @@ def attachments(scene, parts, cable, q0):
             cons.append(attach_end(cable, anchor, cable.node_offset(0, label), mode,
                                    f"{label}_{mode}", q0, link, f"{src}: attach.{label}_mode"))
     for i, d in enumerate(scene.cables):
+        if any(c.chain == i + 1 for c in scene.clips):
+            continue
         for label, link, mode in (("start", d.start_link, d.start_mode),
                                   ("end", d.end_link, d.end_mode)):
             if not link:

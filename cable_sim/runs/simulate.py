@@ -88,6 +88,7 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "max_constraint_violation": max_phi,
         "peak_strain": guard.peak,
         "warnings": strain_warnings(guard.peak),
+        "notices": list(sim.notices or []),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
                    "linear": "sparse" if md.sparse else "dense"},
@@ -139,6 +140,9 @@ def installed_state(scene, sim):
     """Static equilibrium at t = 0; with ``load.release`` and a ``tip_displacement``, the
     equilibrium with the free end held there (a hand-deflected cable before release)."""
     md = sim.model
+    if sim.route is not None:
+        from cable_sim.runs.mounting import mount
+        return mount(sim)
     disp = np.asarray(scene.load.tip_displacement, float)
     if not (scene.load.release and np.any(disp != 0.0)):
         return solve_static(md, t=0.0)

@@ -25,6 +25,7 @@ def check_scene(sc):
     check_fatigue(sc.fatigue, src)
     _check_points(sc, src)
     _check_files(sc, src)
+    _check_route(sc, src)
 
 
 def _norm(v):
@@ -230,3 +231,67 @@ def _check_files(sc, src):
             raise SceneError(f"{src}: {name} = {path}: no such file")
         if p.is_dir() and not folder_ok:
             raise SceneError(f"{src}: {name} = {path}: is a folder, not a file")
+
+
+def _check_route(sc, src):
+    """``[[clips]]``, ``[[springs]]``, ``[[shapes]]``, ``[mount]``: what the file alone shows."""
+    lengths = [sc.cable.length] + [d.length for d in sc.cables]
+    for what, items in (("clips", sc.clips), ("springs", sc.springs)):
+        names = [c.name for c in items]
+        if len(set(names)) != len(names):
+            raise SceneError(f"{src}: {what}: duplicate names")
+        for i, c in enumerate(items):
+            if c.chain >= len(lengths):
+                raise SceneError(f"{src}: {what}[{i}].chain = {c.chain}, but the scene has "
+                                 f"{len(lengths)} cable(s)")
+            if c.s > lengths[c.chain] * (1 + 1e-12):
+                raise SceneError(f"{src}: {what}[{i}].s = {c.s:g} m is beyond the end of cable "
+                                 f"{c.chain} ({lengths[c.chain]:g} m)")
+            if c.link not in ("ground", "world") and not sc.has_robot:
+                raise SceneError(f"{src}: {what}[{i}].link = {c.link!r}: this scene has no robot "
+                                 "(only 'ground')")
+    for i, c in enumerate(sc.clips):
+        _directions(f"clips[{i}]", c.tangent, c.width, src)
+        if c.mode == "sliding" and c.s in (0.0, lengths[c.chain]):
+            raise SceneError(f"{src}: clips[{i}] ({c.name}): a sliding guide at the cable's end "
+                             "lets it slide out; place it along the cable (0 < s < length)")
+    held = {}
+    for i, c in enumerate(sc.clips):
+        if c.mode != "sliding":
+            other = held.setdefault((c.chain, round(c.s, 9)), c.name)
+            if other != c.name:
+                raise SceneError(f"{src}: clips {other!r} and {c.name!r} hold cable {c.chain} at "
+                                 f"the same arc length {c.s:g} m")
+    if sc.clips:
+        if "attach" in sc.given and any(c.chain == 0 for c in sc.clips):
+            raise SceneError(f"{src}: [[clips]] route the cable: give its ends as clips at s = 0 "
+                             "and s = length, not [attach]")
+        if "clamp" in sc.given and not sc.has_robot:
+            raise SceneError(f"{src}: [[clips]] route the cable: give its held end as a clip, "
+                             "not [clamp]")
+        if sc.cables and any(d.start_link or d.end_link for d in sc.cables):
+            for i, d in enumerate(sc.cables):
+                if any(c.chain == i + 1 for c in sc.clips) and (d.start_link or d.end_link):
+                    raise SceneError(f"{src}: cables[{i}] is routed by [[clips]]: leave its "
+                                     "start_link and end_link empty")
+    for i, sp in enumerate(sc.springs):
+        if sp.law == "linear" and sp.free_length <= 0:
+            raise SceneError(f"{src}: springs[{i}] ({sp.name}): a linear spring needs "
+                             "free_length > 0 (the length at which its force is the preload)")
+        if sp.max_length and sp.min_length >= sp.max_length:
+            raise SceneError(f"{src}: springs[{i}] ({sp.name}): min_length must be below "
+                             "max_length")
+    need = {"capsule": ("radius",), "cylinder": ("radius", "length"), "sphere": ("radius",),
+            "box": ()}
+    for i, sh in enumerate(sc.shapes):
+        for name in need[sh.kind]:
+            if getattr(sh, name) <= 0:
+                raise SceneError(f"{src}: shapes[{i}].{name} must be > 0 for a {sh.kind}")
+        if sh.kind == "box" and min(sh.size) <= 0:
+            raise SceneError(f"{src}: shapes[{i}].size must be three lengths > 0 for a box")
+        if sh.link not in ("ground", "world") and not sc.has_robot:
+            raise SceneError(f"{src}: shapes[{i}].link = {sh.link!r}: this scene has no robot")
+    m = sc.mount
+    if m.positions and len(m.positions) != len(m.joints):
+        raise SceneError(f"{src}: mount.positions has {len(m.positions)} values for "
+                         f"{len(m.joints)} mount.joints")

@@ -152,7 +152,7 @@ def build_scene(raw, source):
     if not fat.methods:
         auto = ("goodman", "gerber", "none") if fat.Su > 0 else ("none",)
         parts["fatigue"] = dataclasses.replace(fat, methods=auto)
-    scene = Scene(**parts, fatigue_given="fatigue" in raw)
+    scene = Scene(**parts, fatigue_given="fatigue" in raw, given=frozenset(raw))
     check_scene(scene)
     return scene
 

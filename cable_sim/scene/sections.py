@@ -11,6 +11,8 @@ from cable_sim.fatigue.methods import MEAN_STRESS_METHODS
 from cable_sim.mechanics.elements.registry import ELEMENT_KINDS, INTEGRATIONS
 from cable_sim.mechanics.section import Section
 from cable_sim.mechanics.strain import QUANTITIES
+from cable_sim.scene.dress import (ChecksSpec, ClipSpec, ContactSpec, MountSpec, ShapeSpec,
+                                   SpringSpec)
 from cable_sim.scene.schema import REQUIRED, key
 
 #: Bounds of physical magnitudes (SI): beyond them a value is a typo or a unit slip, and
@@ -88,6 +90,10 @@ class CableSpec:
                         high=MAX_LENGTH)
     axis: tuple = key("vec3", [1.0, 0.0, 0.0], "reference direction of a straight cable, world")
     width_direction: tuple = key("vec3", [0.0, 1.0, 0.0], "section y direction, world")
+    min_bend_radius: float = key("float", 0.0, "smallest bend radius the cable maker allows, "
+                                 "m; a run bending it tighter warns (0: 7.5 times the "
+                                 "section's largest dimension, the usual rule for robot "
+                                 "cables of 7.5 to 10 d)", low=0.0, high=MAX_LENGTH)
 
 
 @dataclass(frozen=True)
@@ -188,6 +194,9 @@ class RobotSpec:
                     ("auto", "dynamic"))
     base_origin: tuple = key("vec3", [0.0, 0.0, 0.0], "world position of the root link, m",
                              high=MAX_LENGTH)
+    undriven: str = key("str", "hold", "joints the trajectory does not drive: held at their "
+                        "installation value (mount.joints, default 0) with a notice, or an "
+                        "error naming them", ("hold", "error"))
 
 
 @dataclass(frozen=True)
@@ -327,6 +336,12 @@ SECTIONS = {
     "attach": ("attach", AttachSpec, False),
     "fatigue": ("fatigue", FatigueSpec, False),
     "points": ("points", PointSpec, True),
+    "clips": ("clips", ClipSpec, True),
+    "mount": ("mount", MountSpec, False),
+    "springs": ("springs", SpringSpec, True),
+    "contact": ("contact", ContactSpec, False),
+    "shapes": ("shapes", ShapeSpec, True),
+    "checks": ("checks", ChecksSpec, False),
 }
 
 
@@ -353,8 +368,16 @@ class Scene:
     attach: AttachSpec
     fatigue: FatigueSpec
     points: tuple
+    clips: tuple = ()
+    mount: MountSpec = MountSpec()
+    springs: tuple = ()
+    contact: ContactSpec = ContactSpec()
+    shapes: tuple = ()
+    checks: ChecksSpec = ChecksSpec()
     #: the file has a ``[fatigue]`` section (else its curve is only the schema's default)
     fatigue_given: bool = False
+    #: the sections the file gives (``[attach]`` and ``[clamp]`` give way to ``[[clips]]``)
+    given: frozenset = frozenset()
 
     @property
     def section_spec(self):
@@ -366,6 +389,11 @@ class Scene:
     def has_robot(self):
         """True for a robot scene (inline ``[[links]]`` or ``robot.urdf``)."""
         return bool(self.links) or bool(self.robot.urdf)
+
+    @property
+    def routed(self):
+        """True when ``[[clips]]`` give the route (the installed state is mounted)."""
+        return bool(self.clips)
 
     @property
     def dynamic(self):
