@@ -188,20 +188,20 @@ def build_route(scene, cable, parts, q0, offset, targets):
         R_local = hold_rotation(c.tangent, c.width)
         link = None if c.link in GROUND else c.link
         mount_anchor = Anchor.of_frame(frames[c.name], f"mount:{c.name}")
-        if c.mode == "sliding":
+        if c.mode in ("sliding", "ring"):
             if anchor.kind != "frame":
                 raise SceneError(f"{src}: clips[{i}] ({c.name}): a sliding guide needs a "
                                  f"prescribed link; {c.link!r} is a dynamic body")
             part = SlideCoordinate(f"{c.name}.s", offset)
             guide = SlidingGuide(maps, c.chain, offset, anchor.frame, c.position, R_local,
-                                 c.name, link)
+                                 c.name, link, align=c.mode == "sliding")
             route.slides.append(part)
             route.guides.append(guide)
             route.clips.append(guide)
             route.slide_q0.append(c.s)
             route.mount_constraints += [
                 clip_at(mount_anchor, cable, maps, c.chain, c.s, np.zeros(3), np.eye(3),
-                        "swivel", f"mount:{c.name}"),
+                        "swivel" if c.mode == "sliding" else "pinned", f"mount:{c.name}"),
                 CoordinateLock(offset, c.s, f"mount:{c.name}.s")]
             offset += 1
             continue

@@ -4,10 +4,11 @@ The cable starts in its manufactured (stress-free) shape, laid out from its firs
 Phase 1 (displacement stepping): every hold is a frame moving from where the manufactured
 shape has it to its place on the robot at t = 0 (``routing.MountFrame``; the continuation
 parameter is passed to the static solver as the time, the robot's joints are frozen at
-t = 0), with no loads; sliding guides hold their arc length.  Each step is a static
+t = 0), with no loads; sliding guides hold their arc length.  Then the loads and springs
+with the guides still holding (``CoordinateLock``).  Each step is a static
 equilibrium from the last; a step whose Newton fails is halved.  Phase 2: the real
-constraints (guides free to slide), gravity (the static solver's load stepping), springs
-(ramped by their ``scale`` when the full force does not converge at once) and contact.
+constraints (guides free to slide), gravity and springs (both ramped together, springs
+by their ``scale``, when the full loads do not converge at once) and contact.
 
 The mounting leaves the pre-stress of the route: ``mounting_report`` gives the holds'
 reactions and the peak bending strain and curvature the installed cable carries.
@@ -15,10 +16,59 @@ reactions and the peak bending strain and curvature the installed cable carries.
 
 import numpy as np
 
+from cable_sim.mechanics.model import Model
+from cable_sim.runs.dresspack import CoordinateLock
 from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.linear import Factorization
 from cable_sim.solvers.statics import solve_static
 
 MIN_STEP = 1.0 / 4096
+
+
+class Equilibrium:
+    """A static equilibrium: coordinates, multipliers, Newton iterations, steps taken."""
+
+    def __init__(self, q, lam, newton_iterations=0, mount_steps=0):
+        self.q, self.lam = q, lam
+        self.newton_iterations, self.mount_steps = newton_iterations, mount_steps
+
+
+def _residual(model, q, lam, t):
+    return np.concatenate([model.phi_q(q, t).T @ lam - model.forces(q, None, t),
+                           model.phi(q, t)])
+
+
+def newton(model, q, lam, t, tol=1e-10, max_iter=40):
+    """Static Newton from ``(q, lam)`` (the multipliers of the last step: the constraints'
+    Hessian term is right from the first iteration, which the static solver's zero start
+    is not, and a guide's slide needs it), with a backtracking line search on the
+    residual; SolverError when it does not converge."""
+    n = model.n
+    res = _residual(model, q, lam, t)
+    for it in range(1, max_iter + 1):
+        A, _ = model.iteration_matrix(q, None, t, cm=0.0, ck=1.0, cc=0.0, lam=lam)
+        try:
+            d = Factorization(A).solve(-res)
+        except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
+            raise SolverError(f"singular tangent ({exc})") from None
+        if not np.all(np.isfinite(d)):
+            raise SolverError("non-finite Newton correction")
+        if np.max(np.abs(d[:n])) <= tol:
+            return q + d[:n], lam + d[n:], it
+        r0, alpha = np.linalg.norm(res), 1.0
+        for _ in range(10):
+            qt, lt = q + alpha * d[:n], lam + alpha * d[n:]
+            rt = _residual(model, qt, lt, t)
+            if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < (1.0 - 1e-4 * alpha) * r0:
+                break
+            alpha *= 0.5
+        else:
+            # no decrease of the residual norm: take the full step (Newton's contraction
+            # in the correction, not the residual, is what converges a stiff cable)
+            qt, lt = q + d[:n], lam + d[n:]
+            rt = _residual(model, qt, lt, t)
+        q, lam, res = qt, lt, rt
+    raise SolverError(f"no convergence in {max_iter} Newton iterations")
 
 
 def _continue(solve, steps, what):
@@ -43,31 +93,52 @@ def mount(sim):
     """The installed state of a routed simulation (a ``StaticResult``-like object with
     ``q, lam, newton_iterations``) and the steps taken."""
     md, mm = sim.model, sim.mount_model
-    state = {"q": mm.q0.copy(), "its": 0}
+    state = {"q": mm.q0.copy(), "lam": np.zeros(mm.m), "its": 0}
 
     def phase1(lam):
-        st = solve_static(mm, q0=state["q"], t=lam)
-        state["q"], state["its"] = st.q, state["its"] + st.newton_iterations
+        q, mult, its = newton(mm, state["q"], state["lam"], lam)
+        state.update(q=q, lam=mult, its=state["its"] + its)
 
     steps1 = _continue(phase1, sim.scene.mount.steps, "moving the holds to the route")
+    locks = [c for c in mm.constraints if isinstance(c, CoordinateLock)]
+    if locks:
+        # loaded with the guides still holding their arc lengths: a straight cable in a
+        # guide has no stiffness along the slide (the configurational force M^2 / 2EI is
+        # zero with its derivative), so the slide is released from a bent state
+        held = Model(md.cable, md.q0, md.constraints + locks, md.loads, md.parts,
+                     force_elements=md.force_elements)
+        st = solve_static(held, q0=state["q"], t=0.0)
+        state.update(q=st.q, lam=st.lam[: md.m], its=state["its"] + st.newton_iterations)
+    else:
+        state["lam"] = np.zeros(md.m)
     springs = sim.route.springs
     final = {}
+    loads = md.loads.copy()
 
     def phase2(mu):
+        # springs and loads together: a guide's cable pulled by a spring alone may have no
+        # equilibrium (it slides out) until the loads that hold it are there too
         for sp in springs:
             sp.scale = mu
-        st = solve_static(md, q0=state["q"], t=0.0)
-        state["q"], state["its"] = st.q, state["its"] + st.newton_iterations
+        md.loads[:] = mu * loads
+        if locks:
+            q, mult, its = newton(md, state["q"], state["lam"], 0.0)
+            st = Equilibrium(q, mult, its)
+        else:
+            st = solve_static(md, q0=state["q"], t=0.0, min_increment=1.0)
+        state.update(q=st.q, lam=st.lam, its=state["its"] + st.newton_iterations)
         final["st"] = st
 
     try:
-        phase2(1.0)
-        steps2 = 1
-    except SolverError:
-        steps2 = _continue(phase2, 8, "loading the springs")
+        try:
+            phase2(1.0)
+            steps2 = 1
+        except SolverError:
+            steps2 = _continue(phase2, 8, "loading the springs and the loads")
     finally:
         for sp in springs:
             sp.scale = 1.0
+        md.loads[:] = loads
     st = final["st"]
     st.newton_iterations = state["its"]
     st.mount_steps = steps1 + steps2

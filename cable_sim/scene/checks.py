@@ -252,12 +252,12 @@ def _check_route(sc, src):
                                  "(only 'ground')")
     for i, c in enumerate(sc.clips):
         _directions(f"clips[{i}]", c.tangent, c.width, src)
-        if c.mode == "sliding" and c.s in (0.0, lengths[c.chain]):
+        if c.mode in ("sliding", "ring") and c.s in (0.0, lengths[c.chain]):
             raise SceneError(f"{src}: clips[{i}] ({c.name}): a sliding guide at the cable's end "
                              "lets it slide out; place it along the cable (0 < s < length)")
     held = {}
     for i, c in enumerate(sc.clips):
-        if c.mode != "sliding":
+        if c.mode not in ("sliding", "ring"):
             other = held.setdefault((c.chain, round(c.s, 9)), c.name)
             if other != c.name:
                 raise SceneError(f"{src}: clips {other!r} and {c.name!r} hold cable {c.chain} at "

@@ -19,9 +19,10 @@ CLIP_MODES = {
              "has no twist, position and tangent)",
     "pinned": "position only (a ball joint)",
     "swivel": "position and tangent: free to turn about the cable axis (a swivel bracket)",
-    "sliding": "the cable passes through a guide: the material point at the guide is free "
-               "(its arc length is a coordinate), held on the guide point with its tangent "
-               "along the guide axis",
+    "sliding": "the cable passes through a guide sleeve: the material point at the guide is "
+               "free (its arc length is a coordinate), held on the guide point with its "
+               "tangent along the guide axis",
+    "ring": "the cable passes through a ring: as sliding, its direction free",
 }
 
 
@@ -35,7 +36,9 @@ class ClipSpec:
                    "at the guide when mounted)", low=0.0)
     chain: int = key("int", 0, "cable the clip holds (0 is [cable])", low=0)
     link: str = key("str", "ground", "link holding it, or 'ground' (the world)")
-    mode: str = key("str", "fixed", "what it holds", tuple(CLIP_MODES))
+    mode: str = key("str", "fixed", "what it holds: " + "; ".join(f"{k}: {v}" for k, v in
+                                                                  CLIP_MODES.items()),
+                    tuple(CLIP_MODES))
     position: tuple = key("vec3", [0.0, 0.0, 0.0], "position in the link's frame, m",
                           high=1e4)
     tangent: tuple = key("vec3", [1.0, 0.0, 0.0], "cable direction (increasing s) at the "

@@ -60,8 +60,8 @@ def test_end_rotation_matches_the_elastica(element):
 @pytest.mark.parametrize("element", ["ancf_cable", "ancf3333"])
 def test_quarter_circle_has_moment_EI_over_R_along_it(element):
     """Reference: pure bending, M = E I / R. Clamps at the two ends of a quarter circle of
-    radius R = 2 L / pi: end torques, and the bending stress E (d/2) / R at every default
-    point along the cable, within 1 %; the end force below 2 % of M / L (none in the reference)."""
+    radius R = 2 L / pi: end torques, and the bending strain (d/2) / R (so the moment
+    E I / R) at every default point along the cable, within 1 %; the end force below 2 % of M / L (none in the reference)."""
     L = 0.5
     R = 2 * L / math.pi
     sc = routed([{"name": "a", "s": 0.0},
@@ -75,9 +75,8 @@ def test_quarter_circle_has_moment_EI_over_R_along_it(element):
     from cable_sim.mechanics.strain import PointEvaluator
     pts = [p for p in scene_points(sc) if p.name.endswith(("_top", "_bottom"))]
     ev = PointEvaluator(sim.cable, pts, strain_recovery(sc), sim.model)
-    _, S, _ = ev.evaluate(st.q, st.lam)
-    sigma = np.abs(S[:, 0, 0])
-    assert np.max(np.abs(sigma / (sc.cable.youngs_modulus * 0.5 * sc.cable.diameter / R) - 1)) < 0.01
+    eps, _, _ = ev.evaluate(st.q, st.lam)
+    assert np.max(np.abs(np.abs(eps[:, 0, 0]) / (0.5 * sc.cable.diameter / R) - 1)) < 0.01
 
 
 def test_twist_between_clamps_is_GJ_phi_over_L():
