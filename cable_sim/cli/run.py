@@ -24,6 +24,25 @@ def print_summary(summary):
     print(f"peak strain      {summary['peak_strain']['value']:.3g} at "
           f"{summary['peak_strain']['point']} (t = {summary['peak_strain']['t']:.4g} s; "
           f"limit solver.max_strain = {summary['peak_strain']['limit']:g})")
+    for n in summary.get("notices", []):
+        print(f"notice           {n}")
+    b = summary.get("bending")
+    if b:
+        tors = (f"; torsion up to {b['max_torsion_rad_per_m']:.3g} rad/m at {b['torsion_at']}"
+                if b["torsion_modelled"] else "; no torsion (the element has no twist)")
+        print(f"bend radius      {b['min_bend_radius_m'] * 1000:.4g} mm at {b['at']} (t = "
+              f"{b['t']:.4g} s; limit {b['min_bend_radius_limit_m'] * 1000:.4g} mm){tors}")
+    m = summary.get("mounting")
+    if m:
+        holds = ", ".join(f"{k} {v['force_N']:.3g} N {v['torque_Nm']:.3g} N m"
+                          for k, v in m["holds"].items())
+        print(f"mounted          strain energy {m['strain_energy_J']:.3g} J; holds: {holds}")
+    for name, sp in summary.get("springs", {}).items():
+        print(f"spring {name:<9} force {sp['min_force_N']:.4g} to {sp['peak_force_N']:.4g} N, "
+              f"length {sp['min_length_m']:.4g} to {sp['max_length_m']:.4g} m")
+    for name, g in summary.get("guides", {}).items():
+        print(f"guide {name:<10} the cable slides {g['travel_m'] * 1000:.3g} mm (s from "
+              f"{g['min_s_m']:.4g} to {g['max_s_m']:.4g} m)")
     for w in summary.get("warnings", []):
         print(f"warning          {w}")
     for jn, r in summary.get("joint_reactions", {}).items():

@@ -215,7 +215,8 @@ def build_route(scene, cable, parts, q0, offset, targets):
         route.springs.append(RetractionSpring(
             sp.name, anchor.point(np.asarray(sp.position, float)), maps.cols(e),
             maps.matrix(maps.weights(e, xi, "r")), sp.law, sp.stiffness, sp.preload,
-            sp.free_length, sp.min_length, sp.max_length, sp.stop_stiffness, sp.damping))
+            sp.free_length, sp.min_length, sp.max_length, sp.stop_stiffness, sp.damping,
+            None if sp.link in GROUND else sp.link))
     return route
 
 

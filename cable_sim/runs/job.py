@@ -11,6 +11,7 @@ from cable_sim.runs.frames import FrameRecorder
 from cable_sim.runs.life import damage_columns, life_of, scene_points, strain_recovery
 from cable_sim.runs.observers import History, PointRecorder, ReactionRecorder
 from cable_sim.runs.simulate import run_duration
+from cable_sim.runs.dress_outputs import dress_observers, dress_summary
 from cable_sim.scene import SceneError
 
 
@@ -131,9 +132,10 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         obs = [PointRecorder(sim.cable, points, every_step=life,
                              recovery=strain_recovery(scene), model=sim.model)]
         rec["points"] = obs[0]
-        if sim.robot is not None:
+        if sim.robot is not None or sim.route is not None:
             obs.append(ReactionRecorder(sim))
             rec["reactions"] = obs[-1]
+        obs += dress_observers(scene, sim, points, rec)
         if frames:
             n_out = max(1, int(run_duration(scene, sim) / scene.solver.dt
                                / scene.solver.output_every))
@@ -176,6 +178,7 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     summary["error_estimate"]["tip_held"] = tip_held(scene)
     if "reactions" in rec:
         summary["joint_reactions"] = rec["reactions"].summary()
+    dress_summary(scene, sim, rec, summary)
     if sim.trajectory is not None and hasattr(sim.trajectory, "cycle_time"):
         tr = sim.trajectory
         source = getattr(tr, "source", "trajectory")
@@ -184,6 +187,9 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
                                  "cycle_time_s": tr.cycle_time,
                                  "text": describe(tr, relative_source(source))}
     columns = hist.columns()
+    for k in ("bending", "reactions", "route"):
+        if k in rec:
+            columns.update(rec[k].columns())
     pr = rec["points"]
     if life:
         # history.csv keeps the output stride; the count used every step

@@ -79,7 +79,10 @@ class PointRecorder:
 
 class ReactionRecorder:
     """Peak reaction force and torque of every joint over the run (its ``role`` says what
-    the reaction is: a cable end's holder, a robot joint with or without a drive)."""
+    the reaction is: a cable end's holder, a clip or guide, a robot joint with or without a
+    drive), and their histories with components in the joint's frame (``columns``): the
+    child link's frame for robot joints, the holding link's for clamps and brackets, the
+    hold frame (tangent, width, height) for clips and guides."""
 
     def __init__(self, sim):
         md = sim.model
@@ -89,19 +92,42 @@ class ReactionRecorder:
             self.rows[id(c)] = slice(r, r + c.m)
             r += c.m
         self.parts = sim.robot
+        self.springs = list(sim.route.springs) if sim.route is not None else []
         self.peaks = {}
+        self.t, self.local = [], {}
 
-    def _peak(self, name, F, tau, drive=None):
+    def _peak(self, name, F, tau, drive=None, R=None):
         p = self.peaks.setdefault(name, {"peak_force_N": 0.0, "peak_torque_Nm": 0.0})
         p["peak_force_N"] = max(p["peak_force_N"], float(np.linalg.norm(F)))
         p["peak_torque_Nm"] = max(p["peak_torque_Nm"], float(np.linalg.norm(tau)))
         if drive is not None:
             p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0), abs(float(drive)))
+        loc = np.concatenate([F, tau]) if R is None else np.concatenate([R.T @ F, R.T @ tau])
+        for k, v in zip(COMPONENTS, loc):
+            key = f"peak_{k}"
+            p[key] = max(p.get(key, 0.0), abs(float(v)))
+        self.local.setdefault(name, []).append(loc)
+
+    def _frame(self, link, q, t):
+        pr = self.parts
+        if pr is None or not link or link == "ground":
+            return np.eye(3)
+        return pr.anchor(link).rotation(q, t)
 
     def __call__(self, sim, state):
         md = sim.model
         q, t, lam = state.q, state.t, state.lam
+        self.t.append(t)
         link_loads = {}
+
+        def load_link(link, F, tau, here):
+            # the link feels the opposite of the cable's load, at the cable point; loads of
+            # several attachments are summed about the first one's point
+            if not link or link == "ground":
+                return
+            fe, pe, te = link_loads.get(link, (np.zeros(3), here.copy(), np.zeros(3)))
+            link_loads[link] = (fe - F, pe, te - tau + cross(here - pe, -F))
+
         for c in md.constraints:
             role = c.role
             lr = lam[self.rows[id(c)]]
@@ -109,30 +135,50 @@ class ReactionRecorder:
                 node = role.node
                 F, tau = reaction(c, q, t, lr, Anchor.of_node(sim.cable, node),
                                   q[node: node + 3])
-                self._peak(c.name, F, tau)
-                if role.link and role.link != "ground":
-                    # the link feels the opposite of the node's load, at the node; loads of
-                    # several attachments are summed about the first one's point
-                    here = q[node: node + 3]
-                    fe, pe, te = link_loads.get(role.link, (np.zeros(3), here.copy(),
-                                                            np.zeros(3)))
-                    link_loads[role.link] = (fe - F, pe, te - tau + cross(here - pe, -F))
+                self._peak(c.name, F, tau, R=self._frame(role.link, q, t))
+                load_link(role.link, F, tau, q[node: node + 3])
+            elif role.kind in ("clip", "guide"):
+                F, tau = c.reaction(q, t, lr)
+                self._peak(c.name, F, tau, R=c.hold_rotation(q, t))
+                load_link(role.link, F, tau, c.anchor_point(q, t))
             elif role.kind == "joint":
                 child = role.child
                 F, tau = reaction(c, q, t, lr, child, child.position(q, t))
-                self._peak(c.name, F, tau, -lr[-1] if role.drive else None)
+                self._peak(c.name, F, tau, -lr[-1] if role.drive else None,
+                           R=child.rotation(q, t))
+        for sp in self.springs:
+            if sp.link:
+                F, here = sp.link_load(q, state.v, t)
+                load_link(sp.link, F, np.zeros(3), here)
         pr = self.parts
         if pr is not None:
             if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
-                out = pr.robot.joint_torques(pr.kin(t), pr.gravity, link_loads)
+                states = pr.kin(t)
+                out = pr.robot.joint_torques(states, pr.gravity, link_loads)
                 for jn, (F, M, drive) in out.items():
                     link = pr.robot.joints.get(jn)
                     if link is not None and pr.prescribed.get(link, False):
-                        self._peak(jn, F, M, drive)
+                        self._peak(jn, F, M, drive, R=states[link].R)
 
     def summary(self):
-        """Joint name -> peak force (N) and torque (N m) (and drive torque where driven)."""
+        """Joint name -> peak force (N) and torque (N m), the peak magnitude of each
+        component in the joint's frame, and the drive torque where driven."""
         return self.peaks
+
+    def columns(self):
+        """``reaction:<joint>:<fx|fy|fz|tx|ty|tz>`` histories, N and N m, joint frame."""
+        out = {}
+        for name, rows in self.local.items():
+            A = np.array(rows).reshape(-1, 6)
+            if len(A) != len(self.t):
+                continue
+            for k, col in zip(COMPONENTS, A.T):
+                out[f"reaction:{name}:{k.split('_')[0]}"] = col
+        return out
+
+
+#: Reaction components in the joint frame, with units (summary keys ``peak_<component>``).
+COMPONENTS = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
 
 #: Principal strain beyond which the St. Venant-Kirchhoff material's answers are no longer

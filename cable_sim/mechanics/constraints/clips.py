@@ -72,6 +72,10 @@ class ClipConstraint(DotConstraint):
             self._row_vectors.append(len(vectors) - 1)
         super().__init__(vectors, rows, names, name, Role("clip", link=link, node=node))
 
+    def anchor_point(self, q, t):
+        """The hold's world position at ``(q, t)``."""
+        return self.anchor.position(q, t, self.point_local)
+
     def hold_rotation(self, q, t):
         """The hold frame (columns t, w, h) in the world at ``(q, t)``."""
         return self.anchor.rotation(q, t) @ self.R_local

@@ -198,6 +198,11 @@ class SlidingGuide:
         """The arc length at the guide, m."""
         return float(q[self.s_index])
 
+    def anchor_point(self, q, t):
+        """The guide point in the world."""
+        st = self.frame.state(t)
+        return st.p + st.R @ self.c_local
+
     def hold_rotation(self, q, t):
         """The guide frame (columns: axis, normals) in the world."""
         return self.frame.state(t).R @ self.R_local

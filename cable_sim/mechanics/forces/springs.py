@@ -36,8 +36,8 @@ class RetractionSpring:
 
     def __init__(self, name, anchor_point, cable_cols, cable_X, law="linear", stiffness=0.0,
                  preload=0.0, free_length=0.0, min_length=0.0, max_length=0.0,
-                 stop_stiffness=1e5, damping=0.0):
-        self.name = name
+                 stop_stiffness=1e5, damping=0.0, link=None):
+        self.name, self.link = name, link
         self.cols_a, self.X_a, self.f_a = anchor_point
         self.cols_b, self.X_b = np.asarray(cable_cols, int), np.asarray(cable_X, float)
         self.law = law
@@ -82,6 +82,12 @@ class RetractionSpring:
         u = d / length
         rate = float(u @ w)
         return length, self.tension(length, rate)[0], rate
+
+    def link_load(self, q, v, t):
+        """The force on the cable point (world, N) and the link point's position: the link
+        feels the opposite force there."""
+        d, _, _, u, _, T, _ = self._force(q, v, t)
+        return -T * u, self.X_b @ q[self.cols_b] - d
 
     def _force(self, q, v, t):
         d, w = self._relative(q, v, t)

@@ -1,0 +1,61 @@
+"""A job's dress-pack outputs: the observers (bending, spans, route) and what they add to
+the summary (``bending``, ``mounting``, ``springs``, ``guides``) and its warnings."""
+
+from cable_sim.mechanics.routing import ElementMaps
+from cable_sim.runs.bending import BendingRecorder, SpanRecorder
+from cable_sim.runs.checks import (bend_warnings, min_bend_radius, robot_warnings,
+                                   taut_warnings)
+from cable_sim.runs.route_recorder import RouteRecorder
+
+
+def holds_by_chain(scene):
+    """Chain -> sorted (name, s) of its holds: the route's clips, or the held ends."""
+    out = {}
+    if scene.routed:
+        for c in scene.clips:
+            out.setdefault(c.chain, []).append((c.name, c.s))
+    else:
+        ends = []
+        if scene.has_robot:
+            at = scene.attach
+            if at.start_link:
+                ends.append(("start", 0.0))
+            if at.end_link:
+                ends.append(("end", scene.cable.length))
+        if len(ends) == 2:
+            out[0] = ends
+        for i, d in enumerate(scene.cables):
+            if d.start_link and d.end_link:
+                out[i + 1] = [(f"cable{i + 1}_start", 0.0), (f"cable{i + 1}_end", d.length)]
+    return {k: sorted(v, key=lambda x: x[1]) for k, v in out.items()}
+
+
+def dress_observers(scene, sim, points, rec):
+    """The observers of the dress-pack outputs (also stored in ``rec`` by name)."""
+    obs = []
+    rec["bending"] = BendingRecorder(sim.cable, points)
+    obs.append(rec["bending"])
+    holds = holds_by_chain(scene)
+    if holds:
+        rec["spans"] = SpanRecorder(sim.cable, ElementMaps(sim.cable), holds)
+        obs.append(rec["spans"])
+    if sim.route is not None:
+        rec["route"] = RouteRecorder(sim)
+        obs.append(rec["route"])
+    return obs
+
+
+def dress_summary(scene, sim, rec, summary):
+    """Add the dress-pack results and warnings to a job's summary."""
+    bending = rec["bending"].summary(min_bend_radius(scene))
+    summary["bending"] = bending
+    warnings = summary.setdefault("warnings", [])
+    warnings += bend_warnings(scene, bending)
+    if "spans" in rec:
+        spans = rec["spans"].peak
+        summary["spans"] = {k: {"peak_ratio": r, "t": t} for k, (r, t) in spans.items()}
+        warnings += taut_warnings(scene, spans)
+    warnings += robot_warnings(scene, sim, summary.get("joint_reactions", {}))
+    if "route" in rec:
+        summary["mounting"] = rec["route"].mounting
+        summary.update(rec["route"].summary())
