@@ -92,11 +92,11 @@ class SpanRecorder:
     """End-to-end distance over length of the spans between consecutive holds."""
 
     def __init__(self, cable, maps, holds):
-        """``holds``: per chain, the sorted (name, s) of its holds."""
+        """``holds``: chain -> spans ``[(name, s), (name, s)]``."""
         self.cable, self.maps = cable, maps
         self.spans = []
-        for chain, hs in holds.items():
-            for (na, sa), (nb, sb) in zip(hs, hs[1:]):
+        for chain, spans in holds.items():
+            for (na, sa), (nb, sb) in spans:
                 if sb - sa > 0:
                     self.spans.append((f"{na}-{nb}", chain, sa, sb))
         self.peak = {name: (0.0, 0.0) for name, *_ in self.spans}
@@ -107,13 +107,6 @@ class SpanRecorder:
 
     def __call__(self, sim, state):
         for name, chain, sa, sb in self.spans:
-            if sim.route is not None:
-                # a guide's hold moves along the cable: its current arc length
-                for g in sim.route.guides:
-                    if g.chain == chain and name.startswith(g.name + "-"):
-                        sa = g.position(state.q)
-                    if g.chain == chain and name.endswith("-" + g.name):
-                        sb = g.position(state.q)
             d = np.linalg.norm(self._point(state.q, chain, sb) - self._point(state.q, chain, sa))
             ratio = float(d / max(sb - sa, 1e-12))
             if ratio > self.peak[name][0]:

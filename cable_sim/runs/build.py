@@ -239,7 +239,7 @@ def _build(scene, samples, traj):
         cons += route.clips
         forces += route.springs
         mount_model = Model(cable, q0, [FrozenTime(c) for c in robot_cons + jcons]
-                            + route.mount_constraints, np.zeros(len(q0)),
+                            + route.mount_constraints, loads.copy(),
                             parts=bodies + slides, linear=scene.solver.linear)
     model = Model(cable, q0, cons, loads, parts=bodies + slides, linear=scene.solver.linear,
                   force_elements=forces)

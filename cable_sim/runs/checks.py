@@ -3,7 +3,8 @@
 * the bend radius below ``cable.min_bend_radius`` (default 7.5 times the section's largest
   dimension: robot cable makers ask 7.5 to 10 d for moving cables);
 * a taut span: end-to-end distance over its length along the cable above
-  ``checks.taut_ratio`` (a cable pulled straight between its holds);
+  ``checks.taut_ratio`` (a cable pulled straight between its holds; spans ending at a
+  sliding guide are the retractor's, whose travel stops are checked instead);
 * drive torques above the robot description's effort limits, positions beyond its limits
   and peak joint velocities beyond its velocity limits (the trajectory sampled at
   ``checks.velocity_samples`` instants: a rest-to-rest quintic peaks at 1.875 times its
@@ -52,6 +53,21 @@ def taut_warnings(scene, spans):
             out.append(f"span {name} is taut: end-to-end distance {ratio:.3f} of its length "
                        f"along the cable (t = {t:.4g} s; checks.taut_ratio = "
                        f"{scene.checks.taut_ratio:g})")
+    return out
+
+
+def spring_warnings(sim, springs):
+    """A warning for every spring that reached a travel stop (the route ran out of slack)."""
+    out = []
+    for sp in sim.route.springs:
+        r = springs[sp.name]
+        if sp.max_length and r["max_length_m"] > sp.max_length:
+            out.append(f"spring {sp.name} reached its travel stop: length "
+                       f"{r['max_length_m']:.4g} m, max_length {sp.max_length:g} m (the route "
+                       "ran out of slack)")
+        if sp.min_length and r["min_length_m"] < sp.min_length:
+            out.append(f"spring {sp.name} reached its travel stop: length "
+                       f"{r['min_length_m']:.4g} m, min_length {sp.min_length:g} m")
     return out
 
 

@@ -4,18 +4,25 @@ the summary (``bending``, ``mounting``, ``springs``, ``guides``) and its warning
 from cable_sim.mechanics.routing import ElementMaps
 from cable_sim.runs.bending import BendingRecorder, SpanRecorder
 from cable_sim.runs.checks import (bend_warnings, min_bend_radius, robot_warnings,
-                                   taut_warnings)
+                                   spring_warnings, taut_warnings)
 from cable_sim.runs.route_recorder import RouteRecorder
 
 
 def holds_by_chain(scene):
-    """Chain -> sorted (name, s) of its holds: the route's clips, or the held ends."""
+    """Chain -> its spans between holds, each ``[(name, s), (name, s)]``: consecutive clips
+    (none ending at a guide), or an unrouted scene's held ends."""
     out = {}
     if scene.routed:
-        for c in scene.clips:
-            out.setdefault(c.chain, []).append((c.name, c.s))
+        # a span ending at a sliding guide gets its length from the slide (a retractor
+        # keeps it straight by design): its slack is the spring's travel, checked there
+        for chain in {c.chain for c in scene.clips}:
+            on = sorted((c for c in scene.clips if c.chain == chain), key=lambda c: c.s)
+            for a, b in zip(on, on[1:]):
+                if a.mode not in ("sliding", "ring") and b.mode not in ("sliding", "ring"):
+                    out.setdefault(chain, []).append([(a.name, a.s), (b.name, b.s)])
+        return out
     else:
-        ends = []
+        ends = []  # the held ends of an unrouted scene
         if scene.has_robot:
             at = scene.attach
             if at.start_link:
@@ -23,11 +30,11 @@ def holds_by_chain(scene):
             if at.end_link:
                 ends.append(("end", scene.cable.length))
         if len(ends) == 2:
-            out[0] = ends
+            out[0] = [ends]
         for i, d in enumerate(scene.cables):
             if d.start_link and d.end_link:
-                out[i + 1] = [(f"cable{i + 1}_start", 0.0), (f"cable{i + 1}_end", d.length)]
-    return {k: sorted(v, key=lambda x: x[1]) for k, v in out.items()}
+                out[i + 1] = [[(f"cable{i + 1}_start", 0.0), (f"cable{i + 1}_end", d.length)]]
+    return out
 
 
 def dress_observers(scene, sim, points, rec):
@@ -59,3 +66,4 @@ def dress_summary(scene, sim, rec, summary):
     if "route" in rec:
         summary["mounting"] = rec["route"].mounting
         summary.update(rec["route"].summary())
+        warnings += spring_warnings(sim, summary["springs"])

@@ -4,7 +4,7 @@ The cable starts in its manufactured (stress-free) shape, laid out from its firs
 Phase 1 (displacement stepping): every hold is a frame moving from where the manufactured
 shape has it to its place on the robot at t = 0 (``routing.MountFrame``; the continuation
 parameter is passed to the static solver as the time, the robot's joints are frozen at
-t = 0), with no loads; sliding guides hold their arc length.  Then the loads and springs
+t = 0), with the loads growing in proportion; sliding guides hold their arc length.  Then the loads and springs
 with the guides still holding (``CoordinateLock``).  Each step is a static
 equilibrium from the last; a step whose Newton fails is halved.  Phase 2: the real
 constraints (guides free to slide), gravity and springs (both ramped together, springs
@@ -23,6 +23,24 @@ from cable_sim.solvers.linear import Factorization
 from cable_sim.solvers.statics import solve_static
 
 MIN_STEP = 1.0 / 4096
+#: Stiffness on a guide's arc length at the first release step (then softened to 0), N/m.
+RELEASE_STIFFNESS = 1.0e3
+
+
+class SlideSpring:
+    """A spring on one coordinate (a guide's arc length) towards a value, a force element."""
+
+    def __init__(self, index, value, stiffness=0.0):
+        self.index, self.value, self.stiffness = int(index), float(value), stiffness
+
+    def forces(self, q, v, t):
+        Q = np.zeros(len(q))
+        Q[self.index] = -self.stiffness * (q[self.index] - self.value)
+        return Q
+
+    def jacobians(self, q, v, t):
+        i = np.array([self.index])
+        return self.forces(q, v, t), i, i, np.array([self.stiffness]), np.zeros(1)
 
 
 class Equilibrium:
@@ -39,32 +57,49 @@ def _residual(model, q, lam, t):
 
 
 def newton(model, q, lam, t, tol=1e-10, max_iter=40):
+    """``_newton`` with Deuflhard's test, retried with the residual test when it fails (the
+    first is the faster on a stiff cable, 20x on the KR16 route's mounting; the second gets
+    a guide's release from a straight, flat start that the first stalls on)."""
+    try:
+        return _newton(model, q, lam, t, tol, max_iter, natural=True)
+    except SolverError:
+        return _newton(model, q, lam, t, tol, max_iter, natural=False)
+
+
+def _newton(model, q, lam, t, tol=1e-10, max_iter=40, natural=True):
     """Static Newton from ``(q, lam)`` (the multipliers of the last step: the constraints'
     Hessian term is right from the first iteration, which the static solver's zero start
-    is not, and a guide's slide needs it), with a backtracking line search on the
-    residual; SolverError when it does not converge."""
+    is not, and a guide's slide needs it), damped by a backtracking line search that takes a
+    step when (``natural``, Deuflhard's natural monotonicity test, as the static solver) the
+    simplified correction at the trial point shrinks, or else its residual;
+    SolverError when it does not converge."""
     n = model.n
     res = _residual(model, q, lam, t)
     for it in range(1, max_iter + 1):
         A, _ = model.iteration_matrix(q, None, t, cm=0.0, ck=1.0, cc=0.0, lam=lam)
         try:
-            d = Factorization(A).solve(-res)
+            fact = Factorization(A)
+            d = fact.solve(-res)
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
             raise SolverError(f"singular tangent ({exc})") from None
         if not np.all(np.isfinite(d)):
             raise SolverError("non-finite Newton correction")
         if np.max(np.abs(d[:n])) <= tol:
             return q + d[:n], lam + d[n:], it
-        r0, alpha = np.linalg.norm(res), 1.0
-        for _ in range(10):
+        dn, r0, alpha = np.linalg.norm(d), np.linalg.norm(res), 1.0
+        for _ in range(12 if natural else 10):
             qt, lt = q + alpha * d[:n], lam + alpha * d[n:]
             rt = _residual(model, qt, lt, t)
-            if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < (1.0 - 1e-4 * alpha) * r0:
+            if not np.all(np.isfinite(rt)):
+                pass
+            elif natural and np.linalg.norm(fact.solve(-rt)) <= (1 - 0.5 * alpha) * dn:
+                break
+            elif not natural and np.linalg.norm(rt) < (1.0 - 1e-4 * alpha) * r0:
                 break
             alpha *= 0.5
         else:
-            # no decrease of the residual norm: take the full step (Newton's contraction
-            # in the correction, not the residual, is what converges a stiff cable)
+            # no decrease even for tiny steps (the slide of a straight cable is flat to
+            # first order): the full step, which Newton's own contraction then judges
             qt, lt = q + d[:n], lam + d[n:]
             rt = _residual(model, qt, lt, t)
         q, lam, res = qt, lt, rt
@@ -94,8 +129,12 @@ def mount(sim):
     ``q, lam, newton_iterations``) and the steps taken."""
     md, mm = sim.model, sim.mount_model
     state = {"q": mm.q0.copy(), "lam": np.zeros(mm.m), "its": 0}
+    full = mm.loads.copy()
 
     def phase1(lam):
+        # the loads (gravity) grow with the holds' travel: a sagging cable pushed end-on
+        # bends on, where a perfectly straight one would have to buckle (a bifurcation)
+        mm.loads[:] = lam * full
         q, mult, its = newton(mm, state["q"], state["lam"], lam)
         state.update(q=q, lam=mult, its=state["its"] + its)
 
@@ -129,12 +168,30 @@ def mount(sim):
         state.update(q=st.q, lam=st.lam, its=state["its"] + st.newton_iterations)
         final["st"] = st
 
+    def release(mu):
+        # the guides let go gradually: a spring on each arc length, softened to nothing
+        for lk in soft:
+            lk.stiffness = RELEASE_STIFFNESS * (1.0 / mu - 1.0)
+        q, mult, its = newton(soft_model, state["q"], state["lam"], 0.0)
+        state.update(q=q, lam=mult, its=state["its"] + its)
+        final["st"] = Equilibrium(q, mult, its)
+
     try:
-        try:
-            phase2(1.0)
-            steps2 = 1
-        except SolverError:
-            steps2 = _continue(phase2, 8, "loading the springs and the loads")
+        if locks:
+            soft = [SlideSpring(lk.cols[0], lk.value) for lk in locks]
+            soft_model = Model(md.cable, md.q0, md.constraints, md.loads, md.parts,
+                               force_elements=md.force_elements + soft)
+            try:
+                release(1.0)
+                steps2 = 1
+            except SolverError:
+                steps2 = _continue(release, 4, "releasing the guides")
+        else:
+            try:
+                phase2(1.0)
+                steps2 = 1
+            except SolverError:
+                steps2 = _continue(phase2, 8, "loading the springs and the loads")
     finally:
         for sp in springs:
             sp.scale = 1.0
