@@ -26,8 +26,9 @@ from cable_sim.mechanics.robot_model import RobotParts
 from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
                                             validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
-from cable_sim.runs.dresspack import (FrozenTime, aligned_chains, build_route, clip_targets,
-                                      held_joints, hold_notice, needs_twist, spin_needs_twist)
+from cable_sim.runs.dresspack import (FrozenTime, aligned_chains, build_contact, build_route,
+                                      clip_targets, held_joints, hold_notice, needs_twist,
+                                      spin_needs_twist)
 from cable_sim.scene import SceneError
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
 
@@ -52,8 +53,10 @@ class Simulation:
     route: object = None
     #: the mounting's model (holds moving from the manufactured shape to the route)
     mount_model: Model = None
-    #: one-line notices of the build (held joints)
+    #: one-line notices of the build (held joints, links without contact shapes)
     notices: list = None
+    #: the contact force element (``[contact]``), or None
+    contact: object = None
 
     def tip(self, q):
         """Position of the cable's free end (last node of the last chain), world frame, m."""
@@ -241,6 +244,11 @@ def _build(scene, samples, traj):
         mount_model = Model(cable, q0, [FrozenTime(c) for c in robot_cons + jcons]
                             + route.mount_constraints, loads.copy(),
                             parts=bodies + slides, linear=scene.solver.linear)
+    contact = None
+    if scene.contact.enabled:
+        contact, more = build_contact(scene, cable, parts, robot)
+        forces.append(contact)
+        notices += more
     model = Model(cable, q0, cons, loads, parts=bodies + slides, linear=scene.solver.linear,
                   force_elements=forces)
     sv = scene.solver
@@ -251,7 +259,7 @@ def _build(scene, samples, traj):
         v0 = np.concatenate([np.zeros(cable.n)] + v_parts + [np.zeros(12)] * len(jbodies)
                             + [np.zeros(len(slides))])
     return Simulation(scene, cable, model, stepper, tip, parts, traj, v0, route, mount_model,
-                      notices)
+                      notices, contact)
 
 
 def _anchor(scene, parts, link, where):

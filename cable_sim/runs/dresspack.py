@@ -285,3 +285,39 @@ class FrozenTime:
     def linear_rows(self, t):
         return self.con.linear_rows(self.t)
 
+
+
+def build_contact(scene, cable, parts, robot):
+    """The contact force element of ``[contact]`` (shapes of ``[[shapes]]`` and, with
+    ``contact.urdf``, the URDF's collisions), its shapes' names, and notices."""
+    from cable_sim.mechanics.collision import read_collision_shapes
+    from cable_sim.mechanics.forces.contact import ContactShape, PenaltyContact
+    from cable_sim.mechanics.robot import rpy_matrix
+    from cable_sim.runs.checks import thickness
+    ct = scene.contact
+    shapes, notices = [], []
+    for i, sh in enumerate(scene.shapes):
+        anchor = _anchor(scene, parts, sh.link, f"shapes[{i}].link")
+        if anchor.kind != "frame":
+            raise SceneError(f"{scene.path}: shapes[{i}].link = {sh.link!r} is a dynamic body; "
+                             "contact shapes need a prescribed link")
+        shapes.append(ContactShape(sh.kind, sh.radius, sh.length, sh.size, anchor.frame,
+                                   sh.position, rpy_matrix(sh.rpy),
+                                   None if sh.link in GROUND else sh.link, f"shape{i}"))
+    if ct.urdf and scene.robot.urdf:
+        found, skipped = read_collision_shapes(scene.robot.urdf, set(ct.links) or None)
+        for k, ls in enumerate(found):
+            anchor = parts.anchor(ls.link)
+            if anchor.kind != "frame":
+                continue
+            shapes.append(ContactShape(ls.kind, ls.radius, ls.length, ls.size, anchor.frame,
+                                       ls.p, ls.R, ls.link, f"{ls.link}:{ls.source}"))
+        if skipped:
+            notices.append("no contact shape for " + "; ".join(f"{a} ({b})" for a, b in skipped))
+    if not shapes:
+        raise SceneError(f"{scene.path}: contact.enabled but no shapes: give [[shapes]] or a "
+                         "URDF with <collision> elements")
+    radius = 0.5 * thickness(scene)
+    fe = PenaltyContact(cable, ElementMaps(cable), shapes, radius, ct.stiffness, ct.damping,
+                        ct.friction, ct.slip_velocity, ct.points, scene.solver.kernels)
+    return fe, notices

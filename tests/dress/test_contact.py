@@ -1,0 +1,133 @@
+"""Penalty contact: the compiled kernel against the numpy reference, its Jacobians against
+finite differences, a cable draped over a cylinder against statics, energy in a drop."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cable_sim.mechanics.forces import contact_geometry as geo
+from cable_sim.mechanics.forces.contact import ContactShape, PenaltyContact
+from cable_sim.mechanics.frames import FixedFrame
+from cable_sim.mechanics.routing import ElementMaps
+from cable_sim.runs.build import build
+from cable_sim.runs.simulate import installed_state
+from tests.dress.helpers import routed
+
+CYL = {"kind": "cylinder", "radius": 0.1, "length": 0.4, "rpy": [math.pi / 2, 0.0, 0.0]}
+
+
+class Spinning:
+    """A frame turning about z at a constant rate (for the friction Jacobians)."""
+
+    def state(self, t):
+        from cable_sim.mechanics.frames import FrameState
+        return FrameState(np.array([0.01, 0.02, 0.0]), np.eye(3), np.array([0.1, 0.0, 0.0]),
+                          np.array([0.0, 0.3, 1.0]), np.zeros(3), np.zeros(3))
+
+
+def _contact(kernels, friction=0.3, damping=5.0):
+    sc = routed([{"name": "a", "s": 0.0}], length=0.6, elements=6)
+    sim = build(sc)
+    shapes = [ContactShape(k, radius=0.08, length=0.2, size=(0.2, 0.1, 0.16), frame=fr,
+                           p=np.array([0.3, 0.0, -0.07]), R=np.eye(3))
+              for k, fr in (("sphere", FixedFrame()), ("capsule", Spinning()),
+                            ("cylinder", Spinning()), ("box", FixedFrame()))]
+    fe = PenaltyContact(sim.cable, ElementMaps(sim.cable), shapes, 0.005, 1e5, damping,
+                        friction, 0.05, points=5, kernels=kernels)
+    rng = np.random.default_rng(7)
+    q = sim.model.q0 + 0.01 * rng.standard_normal(sim.model.n)
+    v = 0.2 * rng.standard_normal(sim.model.n)
+    return fe, q, v
+
+
+def test_compiled_contact_equals_the_numpy_reference():
+    """Reference: the vectorised numpy kernel (every shape kind, friction and damping)."""
+    a, q, v = _contact("numba")
+    b, _, _ = _contact("numpy")
+    fa = a.evaluate(q, v, 0.3)
+    fb = b.evaluate(q, v, 0.3)
+    assert np.abs(fa[0]).max() > 0          # some points are in contact
+    for x, y in zip(fa, fb):
+        assert np.allclose(x, y, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.3])
+def test_contact_jacobians_match_finite_differences(friction):
+    """Reference: central differences of the generalized force in q and v."""
+    fe, q, v = _contact("numba", friction)
+    Q, rows, cols, K, C = fe.jacobians(q, v, 0.3)
+    n = len(q)
+    Kd, Cd = np.zeros((n, n)), np.zeros((n, n))
+    np.add.at(Kd, (rows, cols), K)
+    np.add.at(Cd, (rows, cols), C)
+    h = 1e-8
+    for c in range(n):
+        dq = np.zeros(n)
+        dq[c] = h
+        dK = -(fe.forces(q + dq, v, 0.3) - fe.forces(q - dq, v, 0.3)) / (2 * h)
+        # velocities: a larger step (the force is smooth in v on the scale of the slip
+        # speed, 0.05 m/s), above the round-off of forces of hundreds of N
+        dC = -(fe.forces(q, v + 1e3 * dq, 0.3) - fe.forces(q, v - 1e3 * dq, 0.3)) / (2e3 * h)
+        assert np.allclose(Kd[:, c], dK, atol=1e-5 * np.abs(K).max())
+        assert np.allclose(Cd[:, c], dC, atol=1e-5 * max(np.abs(C).max(), 1e-9))
+
+
+def test_cable_over_a_cylinder_presses_it_with_the_end_tensions():
+    """Reference: statics. A 1 m cable pinned at its middle on top of a cylinder (radius
+    0.1 m, axis y), both ends pulled down by T = 5 N (constant-force springs far below), no
+    gravity: the contact forces sum to 2 T downwards within 2 % (the pin carries the rest), the pressure on the wrapped arc is T / (R + r) within 5 % (measured 4 % low), and no point penetrates more than
+    the stated tolerance (a tenth of the thickness)."""
+    T, R, r, k = 5.0, 0.1, 0.005, 1e6
+    # the pin where the contact's own equilibrium puts the cable (the penetration that
+    # carries the pressure T / (R + r)): elsewhere it would carry that pressure itself
+    sink = T / (R + r) / k
+    sc = routed([{"name": "top", "s": 0.5, "mode": "pinned",
+                  "position": [0.0, 0.0, R + r - sink]}],
+                length=1.0, elements=40,
+                springs=[{"name": "left", "s": 0.0, "law": "constant", "preload": T,
+                          "position": [-R - r, 0.0, -100.0]},
+                         {"name": "right", "s": 1.0, "law": "constant", "preload": T,
+                          "position": [R + r, 0.0, -100.0]}],
+                contact={"enabled": True, "stiffness": k, "points": 4}, shapes=[CYL])
+    sim = build(sc)
+    st = installed_state(sc, sim)
+    fe = sim.contact
+    f, _, _, gap, sf = fe.evaluate(st.q, None, 0.0)
+    total = sf.sum(axis=0)                      # force on the cable from the cylinder
+    assert total[2] == pytest.approx(2 * T, rel=0.02)
+    assert abs(total[0]) < 0.02 * T
+    assert gap.max() < 0.1 * 2 * r
+    x, _ = fe.points(st.q, None)
+    top = (x[:, 2] > 0.05) & (np.abs(x[:, 0]) > 0.02) & (np.abs(x[:, 0]) < 0.07)  # off pin, ends
+    per_length = np.linalg.norm(f[top], axis=1) / (1.0 / 40 / 4)
+    assert np.median(per_length) == pytest.approx(T / (R + r), rel=0.05)   # measured -4 %
+
+
+def test_energy_is_conserved_in_a_drop_onto_a_cylinder():
+    """Reference: conservation. A straight cable dropped 2 cm onto the cylinder, no damping
+    or friction, rho_inf = 1: kinetic + strain + gravity + penalty energy drift below 2 %
+    of the fall's potential energy through the impact."""
+    R, r = 0.1, 0.005
+    sc = routed([], length=0.5, elements=10, kind="dynamic", gravity=(0.0, 0.0, -9.81),
+                contact={"enabled": True, "stiffness": 2e5, "points": 4}, shapes=[CYL],
+                solver={"dt": 2e-4, "rho_inf": 1.0}, scene_extra={"duration": 0.15},
+                cable_extra={"origin": [-0.25, 0.0, R + r + 0.02]})
+    from cable_sim.runs.simulate import simulate
+    energy = []
+    md_holder = {}
+
+    def observer(sim, state):
+        md = sim.model
+        md_holder["sim"] = sim
+        fe = sim.contact
+        f, _, _, gap, _ = fe.evaluate(state.q, state.v, state.t)
+        pen = 0.5 * np.sum(fe.k * np.maximum(gap, 0.0) ** 2)
+        kin = 0.5 * state.v @ (md.M_sp @ state.v)
+        grav = -md.loads @ state.q
+        energy.append(kin + sim.cable.strain_energy(state.q) + grav + pen)
+
+    simulate(sc, [observer])
+    m = md_holder["sim"].cable.total_mass
+    drop = m * 9.81 * 0.02
+    assert np.ptp(energy) < 0.02 * drop
