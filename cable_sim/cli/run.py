@@ -43,6 +43,11 @@ def print_summary(summary):
     for name, g in summary.get("guides", {}).items():
         print(f"guide {name:<10} the cable slides {g['travel_m'] * 1000:.3g} mm (s from "
               f"{g['min_s_m']:.4g} to {g['max_s_m']:.4g} m)")
+    c = summary.get("contact")
+    if c:
+        forces = ", ".join(f"{k} {v:.3g} N" for k, v in c["peak_force_N"].items() if v > 0)
+        print(f"contact          deepest {c['max_penetration_m'] * 1000:.3g} mm (tolerance "
+              f"{c['tolerance_m'] * 1000:.3g} mm); peak forces: {forces or 'none'}")
     for w in summary.get("warnings", []):
         print(f"warning          {w}")
     for jn, r in summary.get("joint_reactions", {}).items():

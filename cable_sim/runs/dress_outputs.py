@@ -4,8 +4,8 @@ the summary (``bending``, ``mounting``, ``springs``, ``guides``) and its warning
 from cable_sim.mechanics.routing import ElementMaps
 from cable_sim.runs.bending import BendingRecorder, SpanRecorder
 from cable_sim.runs.checks import (bend_warnings, min_bend_radius, robot_warnings,
-                                   spring_warnings, taut_warnings)
-from cable_sim.runs.route_recorder import RouteRecorder
+                                   spring_warnings, taut_warnings, thickness)
+from cable_sim.runs.route_recorder import ContactRecorder, RouteRecorder
 
 
 def holds_by_chain(scene):
@@ -49,6 +49,10 @@ def dress_observers(scene, sim, points, rec):
     if sim.route is not None:
         rec["route"] = RouteRecorder(sim)
         obs.append(rec["route"])
+    if sim.contact is not None:
+        tol = scene.contact.tolerance or 0.1 * thickness(scene)
+        rec["contact"] = ContactRecorder(sim, tol)
+        obs.append(rec["contact"])
     return obs
 
 
@@ -63,6 +67,12 @@ def dress_summary(scene, sim, rec, summary):
         summary["spans"] = {k: {"peak_ratio": r, "t": t} for k, (r, t) in spans.items()}
         warnings += taut_warnings(scene, spans)
     warnings += robot_warnings(scene, sim, summary.get("joint_reactions", {}))
+    if "contact" in rec:
+        c = summary["contact"] = rec["contact"].summary()
+        if c["max_penetration_m"] > c["tolerance_m"]:
+            warnings.append(f"the cable penetrates a contact shape by {c['max_penetration_m'] * 1000:.3g}"
+                            f" mm (element {c['element']}, t = {c['t']:.4g} s), beyond the "
+                            f"tolerance {c['tolerance_m'] * 1000:.3g} mm: raise contact.stiffness")
     if "route" in rec:
         summary["mounting"] = rec["route"].mounting
         summary.update(rec["route"].summary())

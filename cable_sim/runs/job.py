@@ -187,7 +187,7 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
                                  "cycle_time_s": tr.cycle_time,
                                  "text": describe(tr, relative_source(source))}
     columns = hist.columns()
-    for k in ("bending", "reactions", "route"):
+    for k in ("bending", "reactions", "route", "contact"):
         if k in rec:
             columns.update(rec[k].columns())
     pr = rec["points"]

@@ -140,17 +140,36 @@ def mount(sim):
 
     steps1 = _continue(phase1, sim.scene.mount.steps, "moving the holds to the route")
     locks = [c for c in mm.constraints if isinstance(c, CoordinateLock)]
+    scaled = sim.route.springs + ([sim.contact] if sim.contact is not None else [])
     if locks:
         # loaded with the guides still holding their arc lengths: a straight cable in a
         # guide has no stiffness along the slide (the configurational force M^2 / 2EI is
         # zero with its derivative), so the slide is released from a bent state
-        held = Model(md.cable, md.q0, md.constraints + locks, md.loads, md.parts,
+        held = Model(md.cable, md.q0, md.constraints + locks, md.loads.copy(), md.parts,
                      force_elements=md.force_elements)
-        st = solve_static(held, q0=state["q"], t=0.0)
-        state.update(q=st.q, lam=st.lam[: md.m], its=state["its"] + st.newton_iterations)
+        try:
+            st = solve_static(held, q0=state["q"], t=0.0)
+            state.update(q=st.q, lam=st.lam[: md.m], its=state["its"] + st.newton_iterations)
+        except SolverError:
+            held_lam = {"lam": np.zeros(held.m)}
+
+            def locked(mu):
+                # springs, contact and loads together (a cable mounted into a shape is
+                # pushed out gradually)
+                for sp in scaled:
+                    sp.scale = mu
+                held.loads[:] = mu * md.loads
+                q, mult, its = newton(held, state["q"], held_lam["lam"], 0.0)
+                held_lam["lam"] = mult
+                state.update(q=q, lam=mult[: md.m], its=state["its"] + its)
+            try:
+                _continue(locked, 8, "loading the route with the guides held")
+            finally:
+                for sp in scaled:
+                    sp.scale = 1.0
     else:
         state["lam"] = np.zeros(md.m)
-    springs = sim.route.springs
+    springs = scaled
     final = {}
     loads = md.loads.copy()
 

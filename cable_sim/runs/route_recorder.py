@@ -46,3 +46,45 @@ class RouteRecorder:
                            "travel_m": float(G[:, j].max() - G[:, j].min())}
                   for j, g in enumerate(self.route.guides)}
         return {"springs": springs, "guides": guides}
+
+
+class ContactRecorder:
+    """The deepest penetration and the contact force of every link's shapes (on the cable,
+    world, N) at every output step."""
+
+    def __init__(self, sim, tolerance):
+        self.fe = sim.contact
+        self.tolerance = tolerance
+        self.links = sorted({s.link or "ground" for s in self.fe.shapes})
+        self.t, self.gap, self.force = [], [], []
+        self.where = []
+
+    def __call__(self, sim, state):
+        f, _, _, gap, sf = self.fe.evaluate(state.q, state.v, state.t)
+        self.t.append(state.t)
+        j = int(np.argmax(gap))
+        self.gap.append(float(gap[j]))
+        self.where.append(j)
+        by = {k: np.zeros(3) for k in self.links}
+        for s, fs in zip(self.fe.shapes, sf):
+            by[s.link or "ground"] += fs
+        self.force.append([np.linalg.norm(by[k]) for k in self.links])
+
+    def columns(self):
+        """``contact:penetration`` (m, the deepest point's; negative: the clearance) and
+        ``contact:<link>`` (N, the force of its shapes on the cable)."""
+        F = np.array(self.force).reshape(len(self.t), -1)
+        out = {"contact:penetration": np.array(self.gap)}
+        out.update({f"contact:{k}": F[:, j] for j, k in enumerate(self.links)})
+        return out
+
+    def summary(self):
+        """Deepest penetration, when and where along the cable; peak force per link."""
+        i = int(np.argmax(self.gap))
+        F = np.array(self.force).reshape(len(self.t), -1)
+        cab = self.fe.cable
+        e = self.fe.dofs.shape[0] // cab.n_elements
+        p = self.where[i]
+        return {"max_penetration_m": self.gap[i], "t": float(self.t[i]),
+                "element": int(p // e) + 1, "tolerance_m": self.tolerance,
+                "peak_force_N": {k: float(F[:, j].max()) for j, k in enumerate(self.links)}}

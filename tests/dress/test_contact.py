@@ -105,29 +105,28 @@ def test_cable_over_a_cylinder_presses_it_with_the_end_tensions():
 
 
 def test_energy_is_conserved_in_a_drop_onto_a_cylinder():
-    """Reference: conservation. A straight cable dropped 2 cm onto the cylinder, no damping
-    or friction, rho_inf = 1: kinetic + strain + gravity + penalty energy drift below 2 %
-    of the fall's potential energy through the impact."""
-    R, r = 0.1, 0.005
-    sc = routed([], length=0.5, elements=10, kind="dynamic", gravity=(0.0, 0.0, -9.81),
-                contact={"enabled": True, "stiffness": 2e5, "points": 4}, shapes=[CYL],
-                solver={"dt": 2e-4, "rho_inf": 1.0}, scene_extra={"duration": 0.15},
-                cable_extra={"origin": [-0.25, 0.0, R + r + 0.02]})
-    from cable_sim.runs.simulate import simulate
-    energy = []
-    md_holder = {}
-
-    def observer(sim, state):
-        md = sim.model
-        md_holder["sim"] = sim
-        fe = sim.contact
-        f, _, _, gap, _ = fe.evaluate(state.q, state.v, state.t)
-        pen = 0.5 * np.sum(fe.k * np.maximum(gap, 0.0) ** 2)
-        kin = 0.5 * state.v @ (md.M_sp @ state.v)
-        grav = -md.loads @ state.q
-        energy.append(kin + sim.cable.strain_energy(state.q) + grav + pen)
-
-    simulate(sc, [observer])
-    m = md_holder["sim"].cable.total_mass
-    drop = m * 9.81 * 0.02
-    assert np.ptp(energy) < 0.02 * drop
+    """Reference: conservation. A free straight cable (no support) dropped 2 cm across a
+    cylinder, no damping or friction, rho_inf = 1: kinetic + strain + gravity + penalty
+    energy drift below 1 % of the fall's potential energy through the impact and rebound."""
+    from cable_sim.mechanics.model import Model
+    from cable_sim.mechanics.robot import rpy_matrix
+    from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
+    R, r, drop = 0.1, 0.005, 0.02
+    sc = routed([{"name": "a", "s": 0.0}], length=0.5, elements=10,
+                cable_extra={"origin": [-0.25, 0.0, R + r + drop]}, mount={"align": False})
+    cable = build(sc).cable
+    cyl = ContactShape("cylinder", R, 0.4, frame=FixedFrame(), R=rpy_matrix([math.pi / 2, 0, 0]))
+    fe = PenaltyContact(cable, ElementMaps(cable), [cyl], r, 2e5, points=4)
+    g = np.array([0.0, 0.0, -9.81])
+    md = Model(cable, cable.q_ref, [], cable.gravity(g), force_elements=[fe])
+    stepper = GeneralizedAlpha(md, rho_inf=1.0, tol=1e-10)
+    st = stepper.initial_state(cable.q_ref)
+    energy, deepest = [], 0.0
+    for _ in range(1000):                       # 0.2 s: the fall (64 ms), impact, rebound
+        st = stepper.step(st, 2e-4)
+        gap = fe.evaluate(st.q, st.v, st.t)[3]
+        deepest = max(deepest, gap.max())
+        energy.append(0.5 * st.v @ (md.M_sp @ st.v) + cable.strain_energy(st.q)
+                      - md.loads @ st.q + 0.5 * np.sum(fe.k * np.maximum(gap, 0.0) ** 2))
+    assert deepest > 0                          # it hit the cylinder
+    assert np.ptp(energy) < 0.01 * cable.total_mass * 9.81 * drop
