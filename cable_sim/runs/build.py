@@ -112,6 +112,7 @@ def make_robot(scene):
                               joint_type=d.type, origin=d.origin, rpy=d.rpy, axis=d.axis,
                               mass=d.mass, com=d.com, inertia=_inertia(d.inertia),
                               velocity_limit=d.velocity_limit or None,
+                              effort_limit=d.effort_limit or None, lower=d.lower, upper=d.upper,
                               length_hint=np.asarray(d.draw_to, float)))
         except RobotError as exc:
             raise SceneError(f"{src}: links[{i}]: {exc}") from None

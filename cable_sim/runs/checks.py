@@ -109,8 +109,9 @@ def trajectory_warnings(robot, traj, samples):
         link = robot.links.get(robot.joints.get(jn, ""), None)
         if link is None:
             continue
-        lo, hi = link.lower, link.upper
-        if lo is not None and hi is not None and lo < hi:
+        lo = -np.inf if link.lower is None else link.lower
+        hi = np.inf if link.upper is None else link.upper
+        if lo < hi and np.isfinite([lo, hi]).any():
             k = int(np.argmax(np.maximum(lo - P[:, j], P[:, j] - hi)))
             if P[k, j] < lo - 1e-9 or P[k, j] > hi + 1e-9:
                 out.append(f"joint {jn} reaches {P[k, j]:.4g} at t = {times[k]:.4g} s, beyond "

@@ -29,6 +29,9 @@ from cable_sim.scene import SceneError
 #: Twist between consecutive fixed holds beyond which a cable element needs torsion, rad.
 TWIST_LIMIT = math.radians(5.0)
 TWIST_SAMPLES = 200
+#: Contact points within this many thicknesses of a clip (along the cable) are left out:
+#: the clip's own geometry holds the cable there (a bracket sits on the link's surface).
+HOLD_CLEARANCE = 3.0
 GROUND = ("ground", "world")
 
 
@@ -318,6 +321,14 @@ def build_contact(scene, cable, parts, robot):
         raise SceneError(f"{scene.path}: contact.enabled but no shapes: give [[shapes]] or a "
                          "URDF with <collision> elements")
     radius = 0.5 * thickness(scene)
+    held = [(c.chain, c.s) for c in scene.clips if c.mode not in ("sliding", "ring")]
+
+    def near_holds(chain, s):
+        out = np.zeros(len(s), bool)
+        for k, sh in held:
+            out |= (chain == k) & (np.abs(s - sh) < HOLD_CLEARANCE * 2 * radius)
+        return out
     fe = PenaltyContact(cable, ElementMaps(cable), shapes, radius, ct.stiffness, ct.damping,
-                        ct.friction, ct.slip_velocity, ct.points, scene.solver.kernels)
+                        ct.friction, ct.slip_velocity, ct.points, scene.solver.kernels,
+                        exclude=near_holds if held else None)
     return fe, notices

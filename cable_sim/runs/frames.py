@@ -213,8 +213,8 @@ def _centreline_layout(cab):
     """
     e_list, xi_list, chain, seg_of = [], [], [], []
     first_element = 0
-    for c, (_, nodes) in enumerate(cab.chains):
-        count = nodes - 1
+    for c, shape in enumerate(cab.shapes):
+        count = shape.elements          # (not nodes - 1: ancf3333 has 3 nodes an element)
         for e in range(first_element, first_element + count):
             for k in range(PER_ELEMENT):
                 seg_of.append(len(e_list))

@@ -82,9 +82,7 @@ class ContactRecorder:
         """Deepest penetration, when and where along the cable; peak force per link."""
         i = int(np.argmax(self.gap))
         F = np.array(self.force).reshape(len(self.t), -1)
-        cab = self.fe.cable
-        e = self.fe.dofs.shape[0] // cab.n_elements
-        p = self.where[i]
         return {"max_penetration_m": self.gap[i], "t": float(self.t[i]),
-                "element": int(p // e) + 1, "tolerance_m": self.tolerance,
+                "element": int(self.fe.element[self.where[i]]) + 1,
+                "tolerance_m": self.tolerance,
                 "peak_force_N": {k: float(F[:, j].max()) for j, k in enumerate(self.links)}}

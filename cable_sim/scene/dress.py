@@ -109,9 +109,10 @@ class ContactSpec:
     friction: float = key("float", 0.0, "Coulomb friction coefficient (regularised)",
                           low=0.0, high=10.0)
     slip_velocity: float = key("float", 1e-3, "friction regularisation: the sliding speed "
-                               "at which friction reaches 76 % of mu N (tanh 1), m/s",
+                               "at which friction reaches 71 % of mu N, m/s",
                                positive=True, high=10.0)
-    points: int = key("int", 4, "contact points per element", low=1, high=64)
+    points: int = key("int", 4, "contact points per element (none within 3 thicknesses of a "
+                      "clip along the cable: the clip holds it there)", low=1, high=64)
     tolerance: float = key("float", 0.0, "penetration that is warned about, m (0: a tenth "
                            "of the cable's thickness)", low=0.0, high=1.0)
     between_chains: bool = key("bool", False, "contact between different chains too")

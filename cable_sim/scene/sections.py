@@ -220,6 +220,9 @@ class LinkSpec:
                          "Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], kg m^2", high=1e8)
     velocity_limit: float = key("float", 0.0, "joint velocity limit (0: none), rad/s or m/s",
                                 low=0.0)
+    effort_limit: float = key("float", 0.0, "joint effort limit (0: none), N m or N", low=0.0)
+    lower: float = key("float", None, "lower position limit (none if absent), rad or m")
+    upper: float = key("float", None, "upper position limit (none if absent), rad or m")
     draw_to: tuple = key("vec3", [0.0, 0.0, 0.0], "end of the link's drawn segment, link "
                          "frame, m")
 

@@ -44,12 +44,18 @@ class PenaltyContact:
     """Contact forces between the cable and ``shapes`` (see the module docstring)."""
 
     def __init__(self, cable, maps, shapes, radius, stiffness, damping=0.0, friction=0.0,
-                 slip_velocity=1e-3, points=4, kernels="numba"):
+                 slip_velocity=1e-3, points=4, kernels="numba", exclude=None):
         self.cable, self.shapes = cable, list(shapes)
         self.radius, self.mu, self.eps = float(radius), float(friction), float(slip_velocity)
         ne = cable.n_elements
         e = np.repeat(np.arange(ne), points)
         xi = np.tile((np.arange(points) + 0.5) / points, ne)
+        if exclude is not None:
+            # points a hold defines (within a few thicknesses of a clip): no contact there
+            s = cable.element_start[e] + xi * cable.element.lengths[e]
+            keep = ~exclude(cable.element_chain[e], s)
+            e, xi = e[keep], xi[keep]
+        self.element = e                                             # (P,) element of each point
         self.W = np.array([maps.weights(int(a), float(b), "r") for a, b in zip(e, xi)])
         self.dofs = cable.element.element_dofs[e]                    # (P, 3k)
         share = cable.element.lengths[e] / points
