@@ -98,5 +98,5 @@ def test_kr16_scene_refuses_an_element_without_twist():
     from cable_sim.runs.build import build
     sc = load_scene("scenes/kr16_dresspack.toml", ["cable.element=ancf_cable"])
     with pytest.raises(SceneError, match="twists the cable between clips 'forearm_clip' and "
-                       "'flange' by up to 1[0-9][0-9] degrees"):
+                       "'flange' by up to 75 degrees"):
         build(sc)

@@ -32,6 +32,10 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import cross
 
 
+#: Fraction of an element beyond its ends within which the guide keeps its last element.
+HYSTERESIS = 0.1
+
+
 class SlideCoordinate:
     """A massless coordinate block of one coordinate (a guide's arc length), a model part."""
 
@@ -90,7 +94,8 @@ class SlidingGuide:
         elif align:
             self.names += [f"{name}.a.r_y", f"{name}.a.r_z"]
         self.m = len(self.names)
-        self._locate(float(maps.cable.shapes[chain].length) * 0.0)
+        self._k = None
+        self._locate(0.0)
 
     # --- where the guide is on the cable -------------------------------------------------
     def _locate(self, s):
@@ -98,6 +103,13 @@ class SlidingGuide:
         shape = cab.shapes[self.chain]
         h = shape.length / shape.elements
         k = int(np.clip(np.floor(s / h), 0, shape.elements - 1))
+        last = self._k
+        if last is not None and last != k and (last - HYSTERESIS) * h <= s <= (last + 1 + HYSTERESIS) * h:
+            # near a node keep the element of the last evaluation (its polynomial a little
+            # beyond its end): the fields' derivatives jump at nodes, and a Newton iterate
+            # hopping between the two elements there cycles instead of converging
+            k = last
+        self._k = k
         e = self._elements[0] + k
         self.cols = np.concatenate([self.maps.cols(e), [self.s_index]]).astype(int)
         return e, (s - k * h) / h

@@ -1,0 +1,45 @@
+"""The shipped KR 16-2 dress pack (scenes/kr16_dresspack.toml): it warns for exactly the
+limits it breaks, and each other limit is raised by the variant that breaks it (runs of
+0.3 s: the trajectory checks sample the whole motion whatever the run's length)."""
+
+import pytest
+
+from cable_sim.runs.job import run_job
+from cable_sim.scene import load_scene
+
+SCENE = "scenes/kr16_dresspack.toml"
+SHORT = ["scene.duration=0.3"]
+PLACEHOLDER = "all have mass 2 kg and the same inertia"
+
+
+def _warnings(*sets):
+    job = run_job(load_scene(SCENE, SHORT + list(sets)), life=False)
+    return job.summary["warnings"], job
+
+
+def test_the_short_run_reports_bending_torsion_reactions_and_the_placeholders():
+    w, job = _warnings()
+    s = job.summary
+    assert len(w) == 1 and PLACEHOLDER in w[0]
+    assert s["bending"]["torsion_modelled"] and s["bending"]["min_bend_radius_m"] > 0
+    assert set(s["mounting"]["holds"]) == {"guide", "forearm_clip", "flange"}
+    assert s["springs"]["retractor"]["peak_force_N"] > 0
+    assert "reaction:flange:fx" in job.columns and "spring:retractor:force" in job.columns
+    assert "curvature:s0mm" in job.columns and "torsion:s1150mm" in job.columns
+    assert "contact:link_4" in job.columns
+
+
+@pytest.mark.parametrize("sets, expect", [
+    (["cable.min_bend_radius=5.0"], "bend radius"),
+    (["contact.tolerance=1e-9"], "penetrates a contact shape"),
+    # the cycle three times faster: A6 turns 3.14 rad in 0.45 s, peak 13.1 rad/s against its
+    # 10.7 rad/s limit (its average, 7.0 rad/s, is within it)
+    (["trajectory.times=[0.0, 0.45, 0.9, 1.35, 1.8]"], "beyond its velocity limit"),
+    (["trajectory.positions=[[0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0], [0.6, -1.3, 1.3, 1.5708,"
+      " 2.4, 1.5708], [0.6, -1.3, 1.3, -1.5708, -0.6, -1.5708], [-0.4, -1.4, 1.5, 0.8, 0.3,"
+      " 0.8], [0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0]]"], "joint_a5 reaches 2.4"),
+])
+def test_each_kr16_variant_adds_its_warning(sets, expect):
+    w, _ = _warnings(*sets)
+    assert any(expect in x for x in w), w
+    assert len([x for x in w if PLACEHOLDER not in x]) == 1, w
