@@ -29,8 +29,9 @@ from cable_sim.scene import SceneError
 #: Twist between consecutive fixed holds beyond which a cable element needs torsion, rad.
 TWIST_LIMIT = math.radians(5.0)
 TWIST_SAMPLES = 200
-#: Contact points within this many thicknesses of a clip (along the cable) are left out:
-#: the clip's own geometry holds the cable there (a bracket sits on the link's surface).
+#: Contact points within this many thicknesses of a fixed or swivel clip (along the cable)
+#: are left out: the clip's own geometry holds the cable there (a bracket sits on the
+#: link's surface).
 HOLD_CLEARANCE = 3.0
 GROUND = ("ground", "world")
 
@@ -321,7 +322,7 @@ def build_contact(scene, cable, parts, robot):
         raise SceneError(f"{scene.path}: contact.enabled but no shapes: give [[shapes]] or a "
                          "URDF with <collision> elements")
     radius = 0.5 * thickness(scene)
-    held = [(c.chain, c.s) for c in scene.clips if c.mode not in ("sliding", "ring")]
+    held = [(c.chain, c.s) for c in scene.clips if c.mode in ("fixed", "swivel")]
 
     def near_holds(chain, s):
         out = np.zeros(len(s), bool)

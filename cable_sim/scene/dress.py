@@ -112,7 +112,8 @@ class ContactSpec:
                                "at which friction reaches 71 % of mu N, m/s",
                                positive=True, high=10.0)
     points: int = key("int", 4, "contact points per element (none within 3 thicknesses of a "
-                      "clip along the cable: the clip holds it there)", low=1, high=64)
+                      "fixed or swivel clip along the cable: the clip holds it there)",
+                      low=1, high=64)
     tolerance: float = key("float", 0.0, "penetration that is warned about, m (0: a tenth "
                            "of the cable's thickness)", low=0.0, high=1.0)
     between_chains: bool = key("bool", False, "contact between different chains too")

@@ -32,7 +32,8 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import cross
 
 
-#: Fraction of an element beyond its ends within which the guide keeps its last element.
+#: Fraction of an element beyond its ends within which the guide keeps its last element
+#: during the evaluations at one time.
 HYSTERESIS = 0.1
 
 
@@ -94,22 +95,24 @@ class SlidingGuide:
         elif align:
             self.names += [f"{name}.a.r_y", f"{name}.a.r_z"]
         self.m = len(self.names)
-        self._k = None
+        self._k, self._t = None, None
         self._locate(0.0)
 
     # --- where the guide is on the cable -------------------------------------------------
-    def _locate(self, s):
+    def _locate(self, s, t=None):
         cab = self.cable
         shape = cab.shapes[self.chain]
         h = shape.length / shape.elements
         k = int(np.clip(np.floor(s / h), 0, shape.elements - 1))
         last = self._k
-        if last is not None and last != k and (last - HYSTERESIS) * h <= s <= (last + 1 + HYSTERESIS) * h:
-            # near a node keep the element of the last evaluation (its polynomial a little
-            # beyond its end): the fields' derivatives jump at nodes, and a Newton iterate
-            # hopping between the two elements there cycles instead of converging
+        if (last is not None and last != k and t is not None and t == self._t
+                and (last - HYSTERESIS) * h <= s <= (last + 1 + HYSTERESIS) * h):
+            # within one time (a step's Newton iterations) and near a node, keep the element
+            # of the last evaluation (its polynomial a little beyond its end): the fields'
+            # derivatives jump at nodes, and an iterate hopping between the two elements
+            # cycles instead of converging; a new time takes the element s is in
             k = last
-        self._k = k
+        self._k, self._t = k, t
         e = self._elements[0] + k
         self.cols = np.concatenate([self.maps.cols(e), [self.s_index]]).astype(int)
         return e, (s - k * h) / h
@@ -118,7 +121,7 @@ class SlidingGuide:
         """Fields at the guide: element, xi, X (k, 3), and the weights of r, the tangent
         vectors and their s-derivatives up to ``order + 1``."""
         s = float(q[self.s_index])
-        e, xi = self._locate(s)
+        e, xi = self._locate(s, t)
         X = q[self.maps.cols(e)].reshape(-1, 3)
         W = {v: [self.maps.weights(e, xi, v, d) for d in range(order + 1)]
              for v in (["r"] + (["r_x"] if self.vec == "r_x" else [])
@@ -193,7 +196,7 @@ class SlidingGuide:
         """Acceleration right-hand side ``-(phi_q v)_q v - 2 phi_qt v - phi_tt``."""
         _, _, X, W = self._eval(q, t, 2)
         _, acc, U = self._guide(t)
-        Xd = v[self.maps.cols(self._locate(float(q[self.s_index]))[0])].reshape(-1, 3)
+        Xd = v[self.maps.cols(self._locate(float(q[self.s_index]), t)[0])].reshape(-1, 3)
         sd = float(v[self.s_index])
         out = [-(2.0 * sd * (W["r"][1] @ Xd) + sd * sd * (W["r"][2] @ X)) + acc]
         out = list(out[0])
