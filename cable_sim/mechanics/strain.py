@@ -23,7 +23,8 @@ QUANTITIES = {
     "max_principal": "maximum principal stress, Pa",
     "signed_von_mises": "von Mises stress with the sign of the abs-max principal, Pa",
     "axial_stress": "axial normal stress S_11, Pa",
-    "axial_strain": "axial Green-Lagrange strain eps_11 (strain-life curves), 1",
+    "axial_strain": "axial strain eps_11 (strain-life curves; Green-Lagrange for ancf3243 and "
+                    "ancf3333, the fibre's engineering strain for ancf_cable), 1",
 }
 
 
@@ -86,9 +87,18 @@ def stress_from_strain(eps, material):
     return lam * tr[..., None, None] * np.eye(3) + 2 * mu * eps
 
 
-def counted_quantities(eps, S):
-    """All counted quantities from strain and stress tensors (..., 3, 3): name -> (...)."""
-    p = np.linalg.eigvalsh(S)                       # ascending principal stresses
+def counted_quantities(eps, S, uniaxial=False):
+    """All counted quantities from strain and stress tensors (..., 3, 3): name -> (...).
+
+    ``uniaxial``: the stress is ``S_11`` alone (a beam-theory element's fibre), whose
+    principal values are ``S_11`` and two zeros (no eigen-solve needed).
+    """
+    if uniaxial:
+        s11 = S[..., 0, 0]
+        zero = np.zeros_like(s11)
+        p = np.stack([np.minimum(s11, zero), zero, np.maximum(s11, zero)], axis=-1)
+    else:
+        p = np.linalg.eigvalsh(S)                   # ascending principal stresses
     absmax = np.where(np.abs(p[..., 0]) > np.abs(p[..., 2]), p[..., 0], p[..., 2])
     dev = S - np.trace(S, axis1=-2, axis2=-1)[..., None, None] / 3 * np.eye(3)
     vm = np.sqrt(1.5 * np.einsum("...ij,...ij->...", dev, dev))
@@ -122,18 +132,31 @@ class PointEvaluator:
                 raise ValueError(f"point {p.name}: xi must be in [0, 1] and (y, z) inside "
                                  "the section")
         samples = self._samples(recovery == "midpoint" or recovery is True)
-        self._strain = el.strain_operator(samples[0], samples[1], samples[2], samples[3])
-        self._weights = samples[4]             # (P, S): point strain = W @ sample strain
+        # a beam-theory element's fibre strain alone (no tensors of zeros per point)
+        self._fibre = not el.torsion and hasattr(el, "fibre_strain_operator")
+        make = el.fibre_strain_operator if self._fibre else el.strain_operator
+        self._strain = make(samples[0], samples[1], samples[2], samples[3])
+        W = samples[4]                         # (P, S): point strain = W @ sample strain
+        # pointwise (W = I) needs no product; else a BLAS product, not a P x S einsum
+        self._weights = None if W.shape[0] == W.shape[1] and np.array_equal(W, np.eye(len(W))) else W
         self._supports = (self._find_supports(model)
                           if recovery == "reaction" and model is not None else [])
+        if self._supports:
+            idx = [i for i, _, _ in self._supports]
+            self._support_index = np.array(idx, int)
+            self._end_strain = el.end_strain_operator(
+                [self.points[i].element for i in idx], [e for _, e, _ in self._supports],
+                [self.points[i].y for i in idx], [self.points[i].z for i in idx])
 
     def _find_supports(self, model):
-        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, rows
-        and columns of every constraint acting on that r_x).  Their strain comes from the
-        support's reaction (``element.end_strain_from_reaction``)."""
+        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, indices
+        (k, 3) of that r_x in ``Model.constraint_forces`` for each of the k constraints
+        acting on it).  Their strain comes from the support's reaction
+        (``element.end_strain_from_reaction``)."""
         cab, el = self.cable, self.cable.element
         if not hasattr(el, "end_strain_from_reaction") or not cab.has_vector("r_x"):
             return []
+        self._model = model
         out = []
         for i, p in enumerate(self.points):
             chain = int(cab.element_chain[p.element])
@@ -143,14 +166,14 @@ class PointEvaluator:
             if not at_end:
                 continue
             rx = cab.vector_offset(cab.coords_per_node * node, "r_x") + np.arange(3)
-            acting, r = [], 0
+            acting = []
             for c in model.constraints:
                 pos = {int(col): j for j, col in enumerate(c.cols)}
                 if all(int(k) in pos for k in rx):
-                    acting.append((c, slice(r, r + c.m), [pos[int(k)] for k in rx]))
-                r += c.m
+                    start = model.force_slices[id(c)][1].start
+                    acting.append([start + pos[int(k)] for k in rx])
             if acting:
-                out.append((i, 0 if p.xi == 0.0 else 1, acting))
+                out.append((i, 0 if p.xi == 0.0 else 1, np.array(acting, np.int64)))
         return out
 
     def _samples(self, recovery):
@@ -185,26 +208,65 @@ class PointEvaluator:
                 W[i, j] = w
         return e_s, xi_s, y_s, z_s, W
 
-    def evaluate(self, q, lam=None, v=None, t=0.0):
-        """Strain tensors (P, 3, 3), stresses (P, 3, 3) and quantities at coordinates q
-        (with the multipliers ``lam`` and velocities ``v``, supported ends' strain from the
-        reaction when the evaluator was made with ``recovery = "reaction"``)."""
+    def element_vectors(self, q):
+        """Element nodal vectors (..., ne, k, 3) of coordinates q (..., n)."""
         el = self.cable.element
-        X = el.element_vectors(q[: self.cable.n])
+        k = el.element_dofs.shape[1] // 3
+        q = np.asarray(q)[..., : self.cable.n]
+        return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
+
+    def evaluate(self, q, lam=None, v=None, t=0.0, fc=None, tensors=True):
+        """Strain tensors (..., P, 3, 3), stresses and quantities at coordinates q (n,) or a
+        block of them (T, n) (with ``lam`` (T, m), ``v`` (T, n), ``t`` (T,)); with the
+        multipliers, supported ends' strain comes from the reaction when the evaluator was
+        made with ``recovery = "reaction"``.  ``fc`` (..., model.n_forces), the constraints'
+        forces where the stepper gave them, saves computing them from ``lam``.  Without
+        ``tensors`` the first two are None (a beam element's quantities need none)."""
+        el = self.cable.element
+        X = self.element_vectors(q)
         eps = self._strain(X)
-        eps = np.einsum("ps,sij->pij", self._weights, eps)
-        if self._supports and lam is not None:
-            V = None if v is None else el.element_vectors(v[: self.cable.n])
-            for i, end, acting in self._supports:
-                # the generalized force the supports apply to the cable: -phi_q^T lam
-                R = -sum(c.jac(q, t)[:, cols].T @ lam[rows] for c, rows, cols in acting)
-                p = self.points[i]
-                eps[i] = el.end_strain_from_reaction(X, [p.element], [end], R[None, :],
-                                                     [p.y], [p.z], V)[0]
+        if self._weights is not None:
+            if self._fibre:
+                eps = eps @ self._weights.T
+            else:
+                flat = eps.reshape(eps.shape[:-2] + (9,))
+                eps = (self._weights @ flat).reshape(flat.shape[:-2] + (-1, 3, 3))
+        if self._supports and (lam is not None or fc is not None):
+            V = None if v is None else self.element_vectors(v)
+            if fc is None:
+                fc = self._constraint_forces(np.asarray(q), np.asarray(lam), t)
+            R = np.stack([np.asarray(fc)[..., idx].sum(axis=-2) for _, _, idx in self._supports],
+                         axis=-2)
+            end = self._end_strain(X, R, V)
+            if self._fibre:
+                eps[..., self._support_index] = end[..., 0, 0]
+            else:
+                eps[..., self._support_index, :, :] = end
+        if self._fibre:
+            # the fibre is in uniaxial stress: S_11 = E eps_11, its principal stresses S_11
+            # and two zeros, its von Mises stress |S_11|
+            s11 = el.material.youngs_modulus * eps
+            qty = {"abs_max_principal": s11, "max_principal": np.maximum(s11, 0.0),
+                   "signed_von_mises": s11, "axial_stress": s11, "axial_strain": eps}
+            if not tensors:
+                return None, None, qty
+            e = eps
+            eps = np.zeros(e.shape + (3, 3))
+            eps[..., 0, 0] = e
         if not el.torsion:
             # a beam-theory element gives the fibre strain only; the fibre is in uniaxial
             # stress, so it contracts by -nu eps and carries S_11 = E eps_11 alone
             eps = eps.copy()
-            eps[:, 1, 1] = eps[:, 2, 2] = -el.material.poisson * eps[:, 0, 0]
+            eps[..., 1, 1] = eps[..., 2, 2] = -el.material.poisson * eps[..., 0, 0]
         S = stress_from_strain(eps, el.material)
-        return eps, S, counted_quantities(eps, S)
+        if not self._fibre:
+            qty = counted_quantities(eps, S, uniaxial=not el.torsion)
+        return eps, S, qty
+
+    def _constraint_forces(self, q, lam, t):
+        """``Model.constraint_forces`` of one state (n,) or a block of them (T, n)."""
+        md = self._model
+        if q.ndim == 1:
+            return md.constraint_forces(q, t, lam)
+        T = np.broadcast_to(np.asarray(t, float), (len(q),))
+        return np.array([md.constraint_forces(q[k], T[k], lam[k]) for k in range(len(q))])

@@ -27,9 +27,9 @@ from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve
                                             validate_samples)
 from cable_sim.mechanics.urdf import load_urdf
 from cable_sim.runs.dresspack import (FrozenTime, aligned_chains, build_contact, build_route,
-                                      clip_targets, held_joints, hold_notice, needs_twist,
-                                      spin_needs_twist)
-from cable_sim.scene import SceneError
+                                      clip_targets, held_joints, hold_notice, needs_twist)
+from cable_sim.runs.kernel_choice import choose_kernels
+from cable_sim.scene import SceneError, variant
 from cable_sim.solvers.generalized_alpha import GeneralizedAlpha
 
 
@@ -63,9 +63,11 @@ class Simulation:
         return q[self.tip_index: self.tip_index + 3].copy()
 
 
-def make_cable(scene, targets=None):
-    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections (laid out
-    from the first clips' installation poses ``targets`` in a routed scene)."""
+def make_cable(scene, kernels=None, targets=None):
+    """The Cable of a scene's ``[cable]``, ``[[cables]]`` and ``[solver]`` sections, with
+    ``kernels`` ("numba" or "numpy"; None: ``solver.kernels``, "auto" resolved without a
+    trajectory), laid out from the first clips' installation poses ``targets`` in a routed
+    scene."""
     c = scene.cable
     chains = [ChainShape(c.length, c.elements, c.origin, c.axis, c.width_direction,
                          c.curvature)]
@@ -75,7 +77,7 @@ def make_cable(scene, targets=None):
         chains = aligned_chains(scene, chains, targets)
     return Cable(chains, c.element, scene.section_spec,
                  Material(c.youngs_modulus, c.shear_modulus, c.density), damping=c.damping,
-                 kernels=scene.solver.kernels, integration=c.integration)
+                 kernels=kernels or choose_kernels(scene), integration=c.integration)
 
 
 def clamp_frame(scene, pivot):
@@ -162,6 +164,21 @@ def make_trajectory(scene, robot, samples=None):
     return traj
 
 
+def with_kernels(scene, trajectory_samples=None, repeats=1):
+    """``scene`` with ``solver.kernels = "auto"`` resolved (``kernel_choice``) for ``repeats``
+    runs of its cost, so that its variants (a study's rungs) run the same kernels.  Left
+    "auto" when its trajectory fails to build (``build`` then says why)."""
+    if scene.solver.kernels != "auto":
+        return scene
+    traj = None
+    if scene.dynamic and scene.scene.duration <= 0 and scene.has_robot:
+        try:
+            traj = make_trajectory(scene, make_robot(scene), trajectory_samples)
+        except ValueError:
+            return scene
+    return variant(scene, {"solver.kernels": choose_kernels(scene, traj, repeats)})
+
+
 def _check_magnitudes(t, P, repeat, where):
     """Times and positions a run can step through (the schema's bounds for files and bags)."""
     from cable_sim.scene.sections import MAX_TIME
@@ -194,14 +211,15 @@ def build(scene, trajectory_samples=None, trajectory=None):
 
 
 def _build(scene, samples, traj):
-    g = np.asarray(scene.scene.gravity, float)
     robot = make_robot(scene)
-    parts = None
-    q_parts, v_parts, bodies = [], [], []
     if robot is not None and traj is None:
         traj = make_trajectory(scene, robot, samples)
+    # the trajectory first: a robot scene's run length, which chooses the kernels
     targets = clip_targets(scene, robot, traj) if scene.routed else None
-    cable = make_cable(scene, targets)
+    cable = make_cable(scene, choose_kernels(scene, traj), targets)
+    g = np.asarray(scene.scene.gravity, float)
+    parts = None
+    q_parts, v_parts, bodies = [], [], []
     notices = []
     if isinstance(traj, Trajectory) and traj.held:
         notices.append(hold_notice(list(traj.held), list(traj.held.values())))
@@ -223,9 +241,6 @@ def _build(scene, samples, traj):
             raise SceneError(f"{scene.path}: {why}")
         route = build_route(scene, cable, parts, q0, len(q0), targets)
         q0 = np.concatenate([q0, np.asarray(route.slide_q0, float)])
-    why = spin_needs_twist(scene, cable) if not scene.has_robot else None
-    if why:
-        raise SceneError(f"{scene.path}: {why}")
     loads = np.zeros(len(q0))
     if np.any(g != 0.0):  # a scene builds only what it needs
         loads[: cable.n] += cable.gravity(g)

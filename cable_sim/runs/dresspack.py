@@ -8,8 +8,8 @@ frames is followed over the trajectory (``TWIST_SAMPLES`` instants); its twist a
 cable's tangent at the second hold (swing-twist decomposition) changing by more than
 ``TWIST_LIMIT`` from the installation means the robot twists the cable there.  An element
 without a twist coordinate (``ancf_cable``) cannot represent that, so such a scene is
-refused with the hold pair, the angle and the element to use.  Also refused:
-``clamp.motion = "spin"`` about an axis within 10 degrees of the cable's axis.
+refused with the hold pair, the angle and the element to use.  (Clamps and brackets that
+turn about the cable's axis are ``runs.twist``'s check.)
 """
 
 import math
@@ -129,20 +129,6 @@ def needs_twist(scene, robot, traj, targets):
                         f"by up to {math.degrees(worst):.0f} degrees about its axis, which "
                         f"{scene.cable.element} cannot represent (no twist coordinate); use "
                         "cable.element = 'ancf3333' (or 'ancf3243'), or a 'swivel' clip")
-    return None
-
-
-def spin_needs_twist(scene, cable):
-    """A message when ``clamp.motion = "spin"`` turns the clamp about the cable's axis."""
-    cl = scene.clamp
-    if cl.motion != "spin" or cable.has_vector("r_y"):
-        return None
-    t0 = cable.shapes[0].start_frame()[0]
-    ax = np.asarray(cl.axis, float) / np.linalg.norm(cl.axis)
-    if abs(ax @ t0) > math.cos(math.radians(10.0)):
-        return (f"clamp.motion = 'spin' turns the clamp about the cable's axis, a twist that "
-                f"{scene.cable.element} cannot represent (no twist coordinate); use "
-                "cable.element = 'ancf3333' (or 'ancf3243')")
     return None
 
 

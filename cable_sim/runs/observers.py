@@ -7,12 +7,49 @@ attachment point.  A driving constraint's reaction about its axis is the torque 
 robot's motor must supply.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from cable_sim.mechanics.constraints.dot import Anchor
-from cable_sim.mechanics.constraints.reactions import reaction
+from cable_sim.mechanics.constraints.reactions import reaction_from_forces
 from cable_sim.mechanics.frames import cross
 from cable_sim.mechanics.strain import QUANTITIES, PointEvaluator
+
+
+@dataclass
+class StateBlock:
+    """States of consecutive steps: ``t`` (B,), ``q`` and ``v`` (B, n), ``lam`` (B, m), and
+    the constraints' generalized forces ``fc`` (B, model.n_forces) where known
+    (``Model.constraint_forces``)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    lam: np.ndarray
+    fc: np.ndarray = None
+
+    def select(self, keep):
+        """The states where the boolean mask ``keep`` (B,) is set."""
+        return StateBlock(self.t[keep], self.q[keep], self.v[keep], self.lam[keep],
+                          None if self.fc is None else self.fc[keep])
+
+    def rows(self):
+        """The block's states one by one (``cable_sim.solvers.generalized_alpha.State``-like)."""
+        from cable_sim.solvers.generalized_alpha import State
+        for k in range(len(self.t)):
+            yield State(float(self.t[k]), self.q[k], self.v[k], None, None, self.lam[k])
+
+
+def observe(observer, sim, block):
+    """Hand a block of states to an observer: its ``observe(sim, block)`` when it has one
+    (batched over the block), else its ``__call__`` state by state."""
+    batch = getattr(observer, "observe", None)
+    if batch is not None:
+        batch(sim, block)
+    else:
+        for state in block.rows():
+            observer(sim, state)
 
 
 class History:
@@ -24,6 +61,12 @@ class History:
     def __call__(self, sim, state):
         self.t.append(state.t)
         self.tip.append(sim.tip(state.q))
+
+    def observe(self, sim, block):
+        """A block of states at once."""
+        i = sim.tip_index
+        self.t.extend(block.t.tolist())
+        self.tip.extend(block.q[:, i: i + 3])
 
     def columns(self):
         """Column name -> 1-D array, in CSV order."""
@@ -58,14 +101,26 @@ class PointRecorder:
         return self.evaluator.evaluate(q)
 
     def __call__(self, sim, state):
-        _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t)
+        _, _, qty = self.evaluator.evaluate(state.q, state.lam, state.v, state.t,
+                                            tensors=False)
         self.t.append(state.t)
+        for k, v in qty.items():
+            self.values[k].append(v[None, :])
+
+    def observe(self, sim, block):
+        """A block of states at once (the strain of every point and step in a few products)."""
+        _, _, qty = self.evaluator.evaluate(block.q, block.lam, block.v, block.t, block.fc,
+                                            tensors=False)
+        self.t.extend(block.t.tolist())
         for k, v in qty.items():
             self.values[k].append(v)
 
     def series(self, quantity):
         """History of one quantity, shape (n_steps, P)."""
-        return np.array(self.values[quantity]).reshape(len(self.t), len(self.points))
+        vals = self.values[quantity]
+        if not vals:
+            return np.zeros((0, len(self.points)))
+        return np.concatenate(vals).reshape(len(self.t), len(self.points))
 
     def columns(self, quantities=None):
         """history.csv columns ``<quantity>:<point>``."""
@@ -97,27 +152,58 @@ class ReactionRecorder:
         self.t, self.local = [], {}
 
     def _peak(self, name, F, tau, drive=None, R=None):
+        """Raise a joint's peaks by the largest of one state's (F (3,)) or a block's
+        (F (T, 3)) loads, and record its components in the frame ``R`` ((3, 3) or
+        (T, 3, 3); None: world)."""
         p = self.peaks.setdefault(name, {"peak_force_N": 0.0, "peak_torque_Nm": 0.0})
-        p["peak_force_N"] = max(p["peak_force_N"], float(np.linalg.norm(F)))
-        p["peak_torque_Nm"] = max(p["peak_torque_Nm"], float(np.linalg.norm(tau)))
+        p["peak_force_N"] = max(p["peak_force_N"], float(np.max(np.linalg.norm(F, axis=-1))))
+        p["peak_torque_Nm"] = max(p["peak_torque_Nm"],
+                                  float(np.max(np.linalg.norm(tau, axis=-1))))
         if drive is not None:
-            p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0), abs(float(drive)))
-        loc = np.concatenate([F, tau]) if R is None else np.concatenate([R.T @ F, R.T @ tau])
-        for k, v in zip(COMPONENTS, loc):
+            p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0),
+                                         float(np.max(np.abs(drive))))
+        if R is not None:
+            F = np.einsum("...ji,...j->...i", R, F)
+            tau = np.einsum("...ji,...j->...i", R, tau)
+        loc = np.concatenate([F, tau], axis=-1).reshape(-1, 6)
+        for k, v in zip(COMPONENTS, loc.T):
             key = f"peak_{k}"
-            p[key] = max(p.get(key, 0.0), abs(float(v)))
+            p[key] = max(p.get(key, 0.0), float(np.max(np.abs(v))))
         self.local.setdefault(name, []).append(loc)
 
     def _frame(self, link, q, t):
+        """The holding link's rotation at one state ((3, 3)) or a block's ((T, 3, 3))."""
         pr = self.parts
         if pr is None or not link or link == "ground":
-            return np.eye(3)
-        return pr.anchor(link).rotation(q, t)
+            return None
+        a = pr.anchor(link)
+        if np.ndim(t) == 0:
+            return a.rotation(q, t)
+        return np.array([a.rotation(q[k], t[k]) for k in range(len(t))])
 
     def __call__(self, sim, state):
-        md = sim.model
         q, t, lam = state.q, state.t, state.lam
-        self.t.append(t)
+        self._record(sim, q, t, sim.model.constraint_forces(q, t, lam), lam, state.v)
+
+    def observe(self, sim, block):
+        """A block of states at once (the compiled loop's constraint forces, the robot's
+        kinematics and inverse dynamics at all its times in a few batched products); a
+        routed scene's clips, guides and springs state by state."""
+        pr = self.parts
+        batched = (block.fc is not None and sim.route is None
+                   and (pr is None or hasattr(pr.trajectory, "sample")))
+        if not batched:
+            for state in block.rows():
+                self(sim, state)
+            return
+        self._record(sim, block.q, block.t, block.fc, block.lam, block.v)
+
+    def _record(self, sim, q, t, fc, lam, v):
+        """Peaks and components of one state (q (n,), t float) or, without clips, guides
+        and springs, a block (q (T, n), t (T,)); ``fc`` the constraints' forces
+        (``Model.constraint_forces``), ``lam`` their multipliers."""
+        md = sim.model
+        self.t.extend(np.atleast_1d(t).tolist())
         link_loads = {}
 
         def load_link(link, F, tau, here):
@@ -125,35 +211,42 @@ class ReactionRecorder:
             # several attachments are summed about the first one's point
             if not link or link == "ground":
                 return
-            fe, pe, te = link_loads.get(link, (np.zeros(3), here.copy(), np.zeros(3)))
+            fe, pe, te = link_loads.get(link, (np.zeros_like(F), here.copy(), np.zeros_like(F)))
             link_loads[link] = (fe - F, pe, te - tau + cross(here - pe, -F))
 
         for c in md.constraints:
             role = c.role
-            lr = lam[self.rows[id(c)]]
+            rows, sl = md.force_slices[id(c)]
             if role.kind in ("clamp", "bracket"):
                 node = role.node
-                F, tau = reaction(c, q, t, lr, Anchor.of_node(sim.cable, node),
-                                  q[node: node + 3])
+                here = q[..., node: node + 3]
+                F, tau = reaction_from_forces(c, q, fc[..., sl], Anchor.of_node(sim.cable, node),
+                                              here)
                 self._peak(c.name, F, tau, R=self._frame(role.link, q, t))
-                load_link(role.link, F, tau, q[node: node + 3])
+                load_link(role.link, F, tau, here)
             elif role.kind in ("clip", "guide"):
-                F, tau = c.reaction(q, t, lr)
+                F, tau = c.reaction(q, t, lam[rows])
                 self._peak(c.name, F, tau, R=c.hold_rotation(q, t))
                 load_link(role.link, F, tau, c.anchor_point(q, t))
             elif role.kind == "joint":
                 child = role.child
-                F, tau = reaction(c, q, t, lr, child, child.position(q, t))
-                self._peak(c.name, F, tau, -lr[-1] if role.drive else None,
-                           R=child.rotation(q, t))
+                T = np.broadcast_to(t, q.shape[:-1])
+                one = q.ndim == 1
+                point = (child.position(q, t) if one else
+                         np.array([child.position(q[k], T[k]) for k in range(len(q))]))
+                R = (child.rotation(q, t) if one else
+                     np.array([child.rotation(q[k], T[k]) for k in range(len(q))]))
+                F, tau = reaction_from_forces(c, q, fc[..., sl], child, point)
+                self._peak(c.name, F, tau, -lam[..., rows][..., -1] if role.drive else None,
+                           R=R)
         for sp in self.springs:
             if sp.link:
-                F, here = sp.link_load(q, state.v, t)
+                F, here = sp.link_load(q, v, t)
                 load_link(sp.link, F, np.zeros(3), here)
         pr = self.parts
         if pr is not None:
             if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
-                states = pr.kin(t)
+                states = pr.kin(t) if np.ndim(t) == 0 else pr.kin_many(t)
                 out = pr.robot.joint_torques(states, pr.gravity, link_loads)
                 for jn, (F, M, drive) in out.items():
                     link = pr.robot.joints.get(jn)
@@ -169,7 +262,7 @@ class ReactionRecorder:
         """``reaction:<joint>:<fx|fy|fz|tx|ty|tz>`` histories, N and N m, joint frame."""
         out = {}
         for name, rows in self.local.items():
-            A = np.array(rows).reshape(-1, 6)
+            A = np.concatenate(rows)
             if len(A) != len(self.t):
                 continue
             for k, col in zip(COMPONENTS, A.T):
@@ -201,7 +294,7 @@ class StrainGuard:
 
     def __init__(self, cable, limit, check_every=10):
         from cable_sim.mechanics.strain import Point
-        h = cable.element.section.height
+        h = 2.0 * cable.element.section.extent_z
         self.points = [Point(f"elem{e + 1}_{side}@xi={xi:g}", e, xi, 0.0, z)
                        for e in range(cable.n_elements) for xi in (0.0, 0.5, 1.0)
                        for side, z in (("top", 0.5 * h), ("bottom", -0.5 * h))]
@@ -215,15 +308,33 @@ class StrainGuard:
         self._calls += 1
         if not force and (self._calls - 1) % self.check_every:
             return
-        eps, _, _ = self.evaluator.evaluate(state.q)
-        p = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)
-        j = int(np.argmax(p))
+        self._check(state.q[None], np.array([state.t]))
+
+    def observe(self, sim, block, force=False):
+        """Every ``check_every``-th state of a block (and its last with ``force``)."""
+        k = np.arange(self._calls, self._calls + len(block.t))
+        self._calls += len(block.t)
+        sel = k % self.check_every == 0
+        if force:
+            sel[-1] = True
+        if sel.any():
+            self._check(block.q[sel], block.t[sel])
+
+    def _check(self, Q, T):
+        eps, _, _ = self.evaluator.evaluate(Q)
+        p_all = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)       # (T, P)
+        first_bad = np.argwhere(~(p_all <= self.limit))
+        if len(first_bad):
+            k, j = first_bad[0]
+        else:
+            k, j = np.unravel_index(int(np.argmax(p_all)), p_all.shape)
+        p, t = p_all[k], float(T[k])
         if not p[j] <= self.peak["value"]:
-            self.peak.update(value=float(p[j]), point=self.points[j].name, t=float(state.t))
+            self.peak.update(value=float(p[j]), point=self.points[j].name, t=t)
         if not p[j] <= self.limit:
             from cable_sim.solvers.errors import SolverError
             raise SolverError(
-                f"t={state.t:.6g} s: strain {p[j]:.3g} at {self.points[j].name} is beyond "
+                f"t={t:.6g} s: strain {p[j]:.3g} at {self.points[j].name} is beyond "
                 f"solver.max_strain = {self.limit:g}: the St. Venant-Kirchhoff cable is a "
                 "small-strain model, so this run's results would be meaningless (a load or "
                 "motion the cable cannot take; raise solver.max_strain only knowingly)")

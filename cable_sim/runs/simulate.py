@@ -15,9 +15,11 @@ from cable_sim.mechanics.constraints.dot import Role
 from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.model import Model
 from cable_sim.runs.build import build
-from cable_sim.runs.observers import StrainGuard
+from cable_sim.runs.observers import StateBlock, StrainGuard, observe
+from cable_sim.runs.twist import check_twist
 from cable_sim.scene import SceneError
 from cable_sim.solvers.errors import SolverError
+from cable_sim.solvers.fused import advance, program_for
 from cable_sim.solvers.generalized_alpha import State
 from cable_sim.solvers.statics import solve_static
 
@@ -32,6 +34,8 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     """
     t_start = time.perf_counter()
     sim = build(scene, trajectory_samples)
+    if scene.dynamic:
+        check_twist(scene, sim, run_duration(scene, sim))
     observers = list(observers) + (list(setup(sim)) if setup else [])
     every_step = [ob for ob in observers if getattr(ob, "every_step", False)]
     at_output = [ob for ob in observers if not getattr(ob, "every_step", False)]
@@ -62,17 +66,31 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
                              f"step of solver.dt = {dt:g} s")
         every = scene.solver.output_every
         prog = Progress(duration, "s simulated", label, enabled=progress)
-        for k in range(1, n_steps + 1):
-            state = sim.stepper.step(state, dt)
+        program = program_for(sim.stepper)
+        k = 0
+        rows = []
+        while k < n_steps:
+            if program is not None:
+                # many steps in one compiled call, handed to the observers as a block
+                nb = min(BLOCK, n_steps - k)
+                state, (T, Q, V, L, FC) = advance(sim.stepper, program, state, dt, nb)
+                block = StateBlock(T, Q, V, L, FC)
+            else:
+                nb = 1
+                state = sim.stepper.step(state, dt)
+                rows.append(state)
             max_phi = max(max_phi, sim.stepper.last_phi)
             if not np.all(np.isfinite(state.q)):
                 raise SolverError(f"non-finite coordinates at t={state.t:.6g} s")
-            for ob in every_step:
-                ob(sim, state)
-            if k % every == 0 or k == n_steps:
-                guard(sim, state, force=k == n_steps)
-                for ob in at_output:
-                    ob(sim, state)
+            k += nb
+            if program is None:
+                if len(rows) < BLOCK and k < n_steps:
+                    prog.update(state.t)
+                    continue
+                block, rows = _block(md, rows), []
+            steps_ = np.arange(k - len(block.t) + 1, k + 1)
+            keep = (steps_ % every == 0) | (steps_ == n_steps)
+            _flush(sim, block, keep, every_step, at_output, guard, last=k == n_steps)
             prog.update(state.t)
         prog.close()
         steps, t_end = n_steps, state.t
@@ -80,7 +98,9 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
     summary = {
         "scene": scene.path,
         "kind": scene.scene.kind,
+        # the run alone; run_job and the commands replace run_time_s by what a user waits for
         "run_time_s": time.perf_counter() - t_start,
+        "solve_time_s": time.perf_counter() - t_start,
         "simulated_time_s": t_end,
         "steps": steps,
         "newton_iterations": int(newton),
@@ -91,9 +111,31 @@ def simulate(scene, observers=(), progress=False, trajectory_samples=None, setup
         "notices": list(sim.notices or []),
         "solver": {"factorizations": sim.stepper.stats["factorizations"],
                    "rejected_steps": sim.stepper.stats["rejected_steps"],
-                   "linear": "sparse" if md.sparse else "dense"},
+                   "linear": "sparse" if md.sparse else "dense",
+                   "kernels": sim.cable.element.kernels},
     }
     return summary, sim, state
+
+
+#: Steps handed to the observers at once.
+BLOCK = 256
+
+
+def _block(model, states):
+    return StateBlock(np.array([s.t for s in states]), np.array([s.q for s in states]),
+                      np.array([s.v for s in states]), np.array([s.lam for s in states]),
+                      np.array([model.constraint_forces(s.q, s.t, s.lam) for s in states]))
+
+
+def _flush(sim, block, keep, every_step, at_output, guard, last):
+    """Observers' share of a block of steps: every step, or the output steps (``keep``)."""
+    for ob in every_step:
+        observe(ob, sim, block)
+    if keep.any():
+        out = block if keep.all() else block.select(keep)
+        guard.observe(sim, out, force=last)
+        for ob in at_output:
+            observe(ob, sim, out)
 
 
 def strain_warnings(peak):

@@ -6,7 +6,6 @@ of the links), and the rest-to-rest quintic's peak rate, 1.875 times its average
 """
 
 import copy
-import math
 
 import pytest
 
@@ -14,9 +13,12 @@ from cable_sim.runs.job import run_job
 from cable_sim.scene import SceneError
 from cable_sim.scene.load import build_scene
 
+# ancf3243 at 6 elements: its bend radius at the clips (62.6 mm) is ancf_cable's at 12
+# (64.8 mm); ancf_cable at 6 gives 47 mm at clip b, a peak strain of 0.108, beyond small strain
 BASE = {
     "scene": {"kind": "dynamic"},
-    "cable": {"length": 0.36, "elements": 6, "section": "circle", "diameter": 0.01,
+    "cable": {"length": 0.36, "elements": 6, "element": "ancf3243", "section": "circle",
+              "diameter": 0.01,
               "density": 1000.0, "youngs_modulus": 1e7, "shear_modulus": 4e6,
               "min_bend_radius": 0.03},
     "links": [{"name": "base"},

@@ -89,16 +89,3 @@ def test_twist_between_clamps_is_GJ_phi_over_L():
     _, _, rep = _mounted(sc)
     assert rep["holds"]["b"]["torque_Nm"] == pytest.approx(GJ * phi / L, rel=0.01)
     assert abs(rep["holds"]["b"]["torque_local_Nm"][0]) == pytest.approx(GJ * phi / L, rel=0.01)
-
-
-def test_ancf_cable_refuses_a_spin_about_its_axis():
-    """The build names why an element without twist cannot take a clamp spun about the
-    cable's axis."""
-    from cable_sim.scene import SceneError
-    from cable_sim.scene.load import build_scene
-    raw = {"scene": {"kind": "dynamic", "duration": 0.1},
-           "cable": {"length": 0.3, "elements": 3, "section": "circle", "diameter": 0.01,
-                     "density": 1000.0, "youngs_modulus": 1e7, "shear_modulus": 4e6},
-           "clamp": {"motion": "spin", "axis": [1.0, 0.0, 0.0], "rate": 1.0}}
-    with pytest.raises(SceneError, match="cannot represent"):
-        build(build_scene(raw, "spin"))

@@ -81,7 +81,11 @@ def test_sleeve_slides_towards_the_eshelby_balance(element):
     sc = routed([{"name": "sleeve", "s": 0.3, "mode": "sliding"}], length=L, elements=24,
                 element=element, load={"tip_force": [0.0, 0.0, -P]},
                 springs=[{"name": "back", "s": 0.0, "law": "constant", "preload": F,
-                          "position": [-100.0, 0.0, 0.0]}])
+                          "position": [-100.0, 0.0, 0.0]}],
+                # numba: with ancf3333 and the numpy kernels (equal to 5e-16 in the mounting's
+                # matrix and residual) the release from the straight start stalls at 8 % of
+                # the way: the slide is flat to first order there, and round-off decides
+                solver={"kernels": "numba"})
     sim = build(sc)
     st = installed_state(sc, sim)
     s_guide = sim.route.guides[0].position(st.q)

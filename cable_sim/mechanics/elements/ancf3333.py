@@ -98,124 +98,22 @@ height direction, so ``eps_00`` is the axial strain of the fibre.
 
 import numpy as np
 
-from cable_sim.mechanics.elements.base import ForceKernel
+from cable_sim.mechanics.elements._ancf3333_terms import (
+    _BLOCK,
+    DEFAULT_INTEGRATION,
+    INTEGRATION_SCHEMES,
+    N_AXIAL_MASS,
+    N_AXIAL_REDUCED,
+    NV,
+    SECTION_DEGREE_MASS,
+    _component_mask,
+    _local_gradients,
+    _shifted,
+    integration_terms,
+    shape_functions,
+)
+from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
-
-try:
-    from cable_sim.mechanics.elements import _ancf3333_numba as _nb
-except ImportError:  # numba missing: the numpy path (the tested reference) is used
-    _nb = None
-
-#: Nodal vectors an element (3 nodes x (r, r_y, r_z)).
-NV = 9
-#: Gauss points along the axis of the exact rule and the section degree of its integrand.
-N_AXIAL, SECTION_DEGREE = 5, 4
-#: Mass / gravity integrand: degree 9 in xi, 3 across the section (see module docstring).
-N_AXIAL_MASS, SECTION_DEGREE_MASS = 5, 3
-#: Chrono's ChElementBeamANCF_3333 rule: NP = 3 along the axis, NT = 2 (degree 3) across.
-N_AXIAL_CHRONO, SECTION_DEGREE_CHRONO = 3, 3
-#: Element-block size of the precomputation: bounds its temporary arrays (about 30 MB a
-#: block with a 75-point rule) for long meshes; not a per-element loop.
-_BLOCK = 64
-#: (9, 1) mask of the position rows (r_1, r_2, r_3) of an element's nodal vectors.
-_R_ROWS = np.array([1.0, 0, 0, 1, 0, 0, 1, 0, 0])[:, None]
-
-#: Gauss points along the axis of the selectively reduced terms ("reduced", "reduced_shear").
-N_AXIAL_REDUCED = 2
-
-INTEGRATION_SCHEMES = ("reduced", "poisson_split", "reduced_shear", "full", "chrono")
-DEFAULT_INTEGRATION = "reduced"
-
-
-def shape_functions(xi, y, z, length):
-    """Shape functions and derivatives in element coordinates (x, y, z), x = length * xi.
-
-    Parameters
-    ----------
-    xi : ndarray, shape (n,)
-        In [0, 1] along the element (0 start node, 1/2 middle node, 1 end node).
-    y, z : ndarray, shape (n,)
-        Section coordinates, m.
-    length : ndarray, shape (n,) or float
-        Element reference length, m.
-
-    Returns
-    -------
-    N : ndarray, shape (n, 9)
-        In the element's dof order (r_1, r_y1, r_z1, r_2, r_y2, r_z2, r_3, r_y3, r_z3).
-    dN : ndarray, shape (n, 9, 3)
-        ``dN[:, I, k] = dN_I / dx_k``.
-    """
-    xi, y, z = np.broadcast_arrays(*(np.asarray(a, float) for a in (xi, y, z)))
-    l = np.broadcast_to(np.asarray(length, float), xi.shape)
-    L = np.stack([(1 - xi) * (1 - 2 * xi), 4 * xi * (1 - xi), xi * (2 * xi - 1)], axis=1)
-    dL = np.stack([4 * xi - 3, 4 - 8 * xi, 4 * xi - 1], axis=1) / l[:, None]
-    one, zero = np.ones_like(xi), np.zeros_like(xi)
-    lin = np.stack([one, y, z], axis=1)                      # (n, 3): factor of r, r_y, r_z
-    N = (L[:, :, None] * lin[:, None, :]).reshape(-1, NV)
-    dNx = (dL[:, :, None] * lin[:, None, :]).reshape(-1, NV)
-    ey = np.stack([zero, one, zero], axis=1)
-    ez = np.stack([zero, zero, one], axis=1)
-    dNy = (L[:, :, None] * ey[:, None, :]).reshape(-1, NV)
-    dNz = (L[:, :, None] * ez[:, None, :]).reshape(-1, NV)
-    return N, np.stack([dNx, dNy, dNz], axis=2)
-
-
-def elasticity_tensors(material):
-    """Isotropic elasticity tensor split into Poisson-free and Poisson parts (Chrono's D0/Dv).
-
-    Returns
-    -------
-    D0, Dv : ndarray, shape (3, 3, 3, 3)
-        ``D0`` is Voigt ``diag(E, E, E, G, G, G)`` (engineering shear, no shear correction
-        factor); ``Dv = D - D0`` is non-zero in the normal-normal block only and vanishes
-        for nu = 0.
-    """
-    lam, mu = material.lame()
-    d = np.eye(3)
-    dd = np.einsum("kl,mn->klmn", d, d)
-    sym = np.einsum("km,ln->klmn", d, d) + np.einsum("kn,lm->klmn", d, d)
-    D = lam * dd + mu * sym
-    D0 = mu * sym
-    for k in range(3):   # axial terms E instead of 2 mu (equal for nu = 0)
-        D0[k, k, k, k] = material.youngs_modulus
-    return D0, D - D0
-
-
-def _component_mask(comps):
-    """(3, 3) symmetric 0/1 mask of the strain components ``comps`` ((k, l) pairs)."""
-    mask = np.zeros((3, 3))
-    for k, l in comps:
-        mask[k, l] = mask[l, k] = 1.0
-    return mask
-
-
-def _part(D, comps):
-    """D restricted to the strain components ``comps`` (list of (k, l), k <= l) on both sides."""
-    mask = _component_mask(comps)
-    return D * mask[:, :, None, None] * mask[None, None, :, :]
-
-
-def integration_terms(integration, material):
-    """The integration scheme as (D (3, 3, 3, 3), axial Gauss points, section degree or
-    None for the axis) terms whose constant tensors add up to C; see the module docstring."""
-    D0, Dv = elasticity_tensors(material)
-    if integration == "full":
-        return [(D0 + Dv, N_AXIAL, SECTION_DEGREE)]
-    if integration == "poisson_split":
-        return [(D0, N_AXIAL, SECTION_DEGREE), (Dv, N_AXIAL, None)]
-    if integration == "chrono":
-        return [(D0, N_AXIAL_CHRONO, SECTION_DEGREE_CHRONO), (Dv, N_AXIAL_CHRONO, None)]
-    if integration == "reduced_shear":
-        Dr = _part(D0, [(0, 1), (0, 2)])
-        return [(D0 - Dr, N_AXIAL, SECTION_DEGREE), (Dr, N_AXIAL_REDUCED, SECTION_DEGREE),
-                (Dv, N_AXIAL, None)]
-    if integration == "reduced":
-        Dr = _part(D0, [(0, 0), (0, 1), (0, 2)])
-        return [(D0 - Dr, N_AXIAL, SECTION_DEGREE), (Dr, N_AXIAL_REDUCED, SECTION_DEGREE),
-                (Dv, N_AXIAL_REDUCED, None)]
-    raise ValueError(f"unknown integration scheme {integration!r}; "
-                     f"expected 'default' or one of {INTEGRATION_SCHEMES}")
 
 
 class ANCF3333:
@@ -282,7 +180,8 @@ class ANCF3333:
             raise ValueError("element lengths must be positive")
         if kernels not in ("numba", "numpy"):
             raise ValueError(f"kernels must be 'numba' or 'numpy', got {kernels!r}")
-        self.kernels = kernels if _nb is not None else "numpy"
+        nb = compiled_kernels("_ancf3333_numba", kernels)
+        self.kernels = "numba" if nb is not None else "numpy"
         self.section, self.material = section, material
         self.damping = float(damping)
         if integration == "default":
@@ -326,13 +225,11 @@ class ANCF3333:
         self._S0 = np.ascontiguousarray((self._C @ self._A0[:, :, None]).reshape(ne, NV, NV))
 
         self.kernel = None
-        if _nb is not None:   # folded tensors of the compiled kernels (see _ancf3333_numba)
-            self._Cs = _nb.symmetric_tensor(C)            # (ne, 45, 45)
-            self._Ps = _nb.jacobian_tensor(C)             # (ne, 9, 9, 45)
-            if self.kernels == "numba":
-                self.kernel = ForceKernel(KERNEL_IDS[self.kind],
-                                          *_nb.kernel_arrays(self._Cs, self._S0,
-                                                             self.element_dofs))
+        if nb is not None:   # folded tensors of the compiled kernels (see _ancf3333_numba)
+            self._Cs = nb.symmetric_tensor(C)            # (ne, 45, 45)
+            self._Ps = nb.jacobian_tensor(C)             # (ne, 9, 9, 45)
+            self.kernel = ForceKernel(KERNEL_IDS[self.kind],
+                                      *nb.kernel_arrays(self._Cs, self._S0, self.element_dofs))
 
     # --- precomputation -------------------------------------------------------------
     def _points(self, X0, n_axial, rule, block):
@@ -464,8 +361,9 @@ class ANCF3333:
     def global_forces(self, q, v=None):
         """Internal force of the whole mesh, shape (n,)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3333_numba as nb
             tau = self.damping if v is not None else 0.0
-            return _nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
+            return nb.global_forces(q, q if v is None else v, self._Cs, self._S0, tau,
                                      self.element_dofs)
         X = self.element_vectors(q)
         V = None if v is None else self.element_vectors(v)
@@ -474,8 +372,9 @@ class ANCF3333:
     def global_jacobians(self, q, v=None):
         """Internal force (n,), element Jacobians (ne, 27, 27) w.r.t. q and v (or None)."""
         if self.kernels == "numba":
+            from cable_sim.mechanics.elements import _ancf3333_numba as nb
             tau = self.damping if v is not None else 0.0
-            f, K, Cd = _nb.global_jacobians(q, q if v is None else v, self._Cs, self._Ps,
+            f, K, Cd = nb.global_jacobians(q, q if v is None else v, self._Cs, self._Ps,
                                             self._S0, tau, self.element_dofs)
             return f, K, (Cd if tau != 0.0 else None)
         X = self.element_vectors(q)
@@ -535,7 +434,8 @@ class ANCF3333:
         return self.strain_operator(element, xi, y, z, assumed=assumed)(X)
 
     def strain_operator(self, element, xi, y, z, assumed=True):
-        """Callable ``X (ne, 9, 3) -> eps (n, 3, 3)`` equal to ``strain_at``, with the
+        """Callable ``X (..., ne, 9, 3) -> eps (..., n, 3, 3)`` equal to ``strain_at`` (leading
+        dims, e.g. time, broadcast), with the
         gradients ``G`` at the points (and at their fibres' Gauss points) precomputed."""
         element = np.atleast_1d(np.asarray(element, np.int64))
         xi, y, z = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
@@ -546,8 +446,8 @@ class ANCF3333:
         mask = self._assumed_mask if assumed else None
         if mask is None:
             def strain(X):
-                F = np.einsum("nia,nik->nak", _shifted(X)[element], G)
-                return 0.5 * (np.swapaxes(F, 1, 2) @ F - eye)
+                F = np.einsum("...nia,nik->...nak", _shifted(X)[..., element, :, :], G)
+                return 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)
 
             return strain
         # Gradients at the point and at its fibre's two Gauss points, stacked (3, n, 9, 3).
@@ -560,10 +460,10 @@ class ANCF3333:
         wg = np.stack([(xg[1] - xi) / (xg[1] - xg[0]), (xi - xg[0]) / (xg[1] - xg[0])])
 
         def strain(X):
-            F = np.einsum("nia,pnik->pnak", _shifted(X)[element], Gall)
-            eps = 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)          # (3, n, 3, 3)
-            lin = np.einsum("pn,pnkl->nkl", wg, eps[1:])
-            return np.where(mask, lin, eps[0])
+            F = np.einsum("...nia,pnik->...pnak", _shifted(X)[..., element, :, :], Gall)
+            eps = 0.5 * (np.swapaxes(F, -1, -2) @ F - eye)          # (..., 3, n, 3, 3)
+            lin = np.einsum("pn,...pnkl->...nkl", wg, eps[..., 1:, :, :, :])
+            return np.where(mask, lin, eps[..., 0, :, :, :])
 
         return strain
 
@@ -595,26 +495,3 @@ class ANCF3333:
         w = F[:, :, 1] - np.einsum("na,na->n", F[:, :, 1], t)[:, None] * t
         w = w / np.linalg.norm(w, axis=1, keepdims=True)
         return np.stack([t, w, np.cross(t, w)], axis=2)
-
-
-def _shifted(X):
-    """Element vectors with the start node's position subtracted from the three positions.
-
-    X (ne, 9, 3) -> (ne, 9, 3).  Exact in exact arithmetic: the r-type rows of ``G`` sum to
-    zero at every point (``sum_i L_i' = 0``, ``sum_i dL_i/dy = 0``), so ``C`` annihilates
-    a common translation of the positions and ``f = 2 S X`` and ``X^T C X`` do not change.
-    Numerically it removes the cancellation ``C : A - C : A0`` of the large ``r . r`` terms
-    of an element far from the origin (|r|^2 / l^2 digits lost otherwise, 1e4 for a 5 cm
-    element 5 m away), which otherwise sets the round-off floor of the residual.
-    """
-    return X - X[:, :1, :] * _R_ROWS
-
-
-def _local_gradients(dN, J0):
-    """``dN R^-1`` with ``J0 = Q R`` (positive diagonal): derivatives along the local
-    orthonormal frame Q.  dN (..., 9, 3), J0 (..., 3, 3) -> (..., 9, 3)."""
-    Q, R = np.linalg.qr(J0)
-    sign = np.sign(np.einsum("...ii->...i", R))  # positive diagonal -> unique frame
-    R = R * sign[..., :, None]
-    return np.swapaxes(np.linalg.solve(np.swapaxes(R, -1, -2), np.swapaxes(dN, -1, -2)),
-                       -1, -2)
