@@ -31,10 +31,12 @@ def test_the_short_run_reports_bending_torsion_reactions_and_the_placeholders():
 
 @pytest.mark.parametrize("sets, expect", [
     (["cable.min_bend_radius=5.0"], "bend radius"),
-    (["contact.tolerance=1e-9"], "penetrates a contact shape"),
-    # the cycle three times faster: A6 turns 3.14 rad in 0.45 s, peak 13.1 rad/s against its
-    # 10.7 rad/s limit (its average, 7.0 rad/s, is within it)
-    (["trajectory.times=[0.0, 0.45, 0.9, 1.35, 1.8]"], "beyond its velocity limit"),
+    # the hose first touches link_4 at t = 0.42 s
+    (["contact.tolerance=1e-9", "scene.duration=0.5"], "penetrates a contact shape"),
+    # the cycle 1.67 times faster: A4 turns 3.14 rad in 0.9 s, peak 1.875 x 3.49 = 6.54 rad/s
+    # against its 5.76 rad/s limit (its average is within it: a faster cycle's average
+    # beyond the limit is the trajectory's error, not a warning); A6, 10.7 rad/s, is within
+    (["trajectory.times=[0.0, 0.9, 1.8, 2.7, 3.6]"], "joint_a4 peaks at 6.5"),
     (["trajectory.positions=[[0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0], [0.6, -1.3, 1.3, 1.5708,"
       " 2.4, 1.5708], [0.6, -1.3, 1.3, -1.5708, -0.6, -1.5708], [-0.4, -1.4, 1.5, 0.8, 0.3,"
       " 0.8], [0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0]]"], "joint_a5 reaches 2.4"),
