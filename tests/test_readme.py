@@ -4,10 +4,11 @@ Every ``cable-sim`` command of the README (fenced shell blocks and inline code s
 placeholders like SCENE or [--set ...] excepted) and its ``python -c`` snippet run in a
 copy of ``scenes/`` with ``.venv/bin`` on ``PATH`` (what ``. .venv/bin/activate`` does),
 in README order, shortened where they are long: the paper scene's motion is cut to 0.2 s,
-the study to 2 levels, the calibration to 3 simulations (then "did not converge", exit 4,
-is accepted), the batch manifest's runs to 0.1 s.  Commands that need a ROS graph, a
-display or a Dask cluster are listed in ``NOT_HERE`` with the test that covers them; a
-new README command that is neither run nor listed fails this test.
+the KR16 dress pack's to 0.3 s, the study to 2 levels, the calibration to 3 simulations
+(then "did not converge", exit 4, is accepted), the batch manifest's runs to 0.1 s.
+Commands that need a ROS graph, a display or a Dask cluster are listed in ``NOT_HERE`` with
+the test that covers them; a new README command that is neither run nor listed fails this
+test.
 """
 
 import os
@@ -91,6 +92,8 @@ def _shorten(argv, folder):
         return argv, (0,)
     if cmd in ("run", "life", "study") and "paper_robot" in argv[2]:
         argv = argv + SHORT_PAPER
+    if cmd in ("run", "life") and "kr16_dresspack" in argv[2]:
+        argv = argv + ["--set", "scene.duration=0.3"]      # the cycle is 6 s, 60 s to solve
     if cmd == "study":
         argv = [a if not re.fullmatch(r"\d+", a) or argv[argv.index(a) - 1] != "--levels"
                 else "2" for a in argv]
