@@ -67,7 +67,10 @@ class Model:
         #: the columns each constraint row may touch (CSR: ``B_cols[B_ptr[k]:B_ptr[k+1]]``)
         self.B_ptr, self.B_cols = self._constraint_pattern()
         self.layout = None
-        if linear in ("auto", "banded") and not self.force_elements:
+        # a fixed pattern: no force elements, no constraint whose columns move (a sliding
+        # guide's follow the element it is in)
+        fixed = not any(getattr(c, "moving_cols", False) for c in self.constraints)
+        if linear in ("auto", "banded") and not self.force_elements and fixed:
             self.layout = self._kkt_layout()
         self.linear = self._choose_linear(linear)
         #: True unless dense algebra is used: then nothing n x n is ever dense
@@ -83,7 +86,8 @@ class Model:
         """``"dense"``, ``"banded"`` or ``"sparse"`` from the scene's ``solver.linear``."""
         N = self.n + self.m
         if linear == "banded" and self.layout is None:
-            raise ValueError("banded linear algebra needs a known pattern (no force elements)")
+            raise ValueError("banded linear algebra needs a known pattern (no force elements, "
+                             "no sliding guides)")
         if linear != "auto":
             return linear
         if self.layout is not None:

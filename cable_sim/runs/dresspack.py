@@ -254,6 +254,7 @@ class FrozenTime:
         self.linear, self.m, self.name = con.linear, con.m, con.name
         self.names, self.role = con.names, con.role
         self.constant_B = getattr(con, "constant_B", False)
+        self.moving_cols = getattr(con, "moving_cols", False)
 
     @property
     def cols(self):

@@ -71,6 +71,9 @@ class SlidingGuide:
 
     linear = False
     constant_B = False
+    #: ``cols`` follow the element the guide is in: no fixed pattern (``Model``'s band
+    #: layout is computed once from the constraints' columns)
+    moving_cols = True
 
     def __init__(self, maps, chain, s_index, frame, c_local, R_local, name="guide", link=None,
                  align=True):
