@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from cable_sim.mechanics.forces import contact_geometry as geo
 from cable_sim.mechanics.forces.contact import ContactShape, PenaltyContact
 from cable_sim.mechanics.frames import FixedFrame
 from cable_sim.mechanics.routing import ElementMaps

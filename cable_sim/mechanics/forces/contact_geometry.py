@@ -99,7 +99,6 @@ def penalty(d, n, G, w, omega, radius, k, c, mu, eps):
     penetration ``g = radius - d`` (P,).  Normal force ``N = k g - c (n . w)`` where
     ``g > 0`` (clipped at 0), friction ``-mu N v_t / sqrt(|v_t|^2 + eps^2)``.
     """
-    P = len(d)
     g = radius - d
     W = np.array([[0.0, -omega[2], omega[1]], [omega[2], 0.0, -omega[0]],
                   [-omega[1], omega[0], 0.0]])
