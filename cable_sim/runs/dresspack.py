@@ -52,8 +52,11 @@ class Route:
 
 def held_joints(scene, robot, names):
     """``(joints, values)`` the trajectory leaves undriven and their installation values;
-    a SceneError naming them when ``robot.undriven = "error"``."""
-    free = [jn for jn in robot.joint_names if jn not in names]
+    a SceneError naming them when ``robot.undriven = "error"``.  Only joints whose child
+    carries no mass, itself and the links beyond it: a link with mass on an undriven joint
+    is a free rigid body (a pendulum), as before."""
+    free = [jn for jn in robot.joint_names
+            if jn not in names and _subtree_mass(robot, robot.joints[jn]) == 0.0]
     if not free:
         return [], []
     if scene.robot.undriven == "error":
@@ -62,6 +65,11 @@ def held_joints(scene, robot, names):
                          "their motion, or set robot.undriven = 'hold' to hold them")
     given = dict(zip(scene.mount.joints, scene.mount.positions or [0.0] * len(scene.mount.joints)))
     return free, [float(given.get(jn, 0.0)) for jn in free]
+
+
+def _subtree_mass(robot, link):
+    """Mass of a link and every link beyond it, kg."""
+    return robot.links[link].mass + sum(_subtree_mass(robot, ch) for ch in robot.children(link))
 
 
 def hold_notice(joints, values):

@@ -206,9 +206,10 @@ class RobotSpec:
                     ("auto", "dynamic"))
     base_origin: tuple = key("vec3", [0.0, 0.0, 0.0], "world position of the root link, m",
                              high=MAX_LENGTH)
-    undriven: str = key("str", "hold", "joints the trajectory does not drive: held at their "
-                        "installation value (mount.joints, default 0) with a notice, or an "
-                        "error naming them", ("hold", "error"))
+    undriven: str = key("str", "hold", "joints the trajectory does not drive whose links "
+                        "carry no mass: held at their installation value (mount.joints, "
+                        "default 0) with a notice, or an error naming them (an undriven link "
+                        "with mass swings freely)", ("hold", "error"))
 
 
 @dataclass(frozen=True)
