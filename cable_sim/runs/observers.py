@@ -134,7 +134,10 @@ class PointRecorder:
 
 class ReactionRecorder:
     """Peak reaction force and torque of every joint over the run (its ``role`` says what
-    the reaction is: a cable end's holder, a robot joint with or without a drive)."""
+    the reaction is: a cable end's holder, a clip or guide, a robot joint with or without a
+    drive), and their histories with components in the joint's frame (``columns``): the
+    child link's frame for robot joints, the holding link's for clamps and brackets, the
+    hold frame (tangent, width, height) for clips and guides."""
 
     def __init__(self, sim):
         md = sim.model
@@ -144,11 +147,14 @@ class ReactionRecorder:
             self.rows[id(c)] = slice(r, r + c.m)
             r += c.m
         self.parts = sim.robot
+        self.springs = list(sim.route.springs) if sim.route is not None else []
         self.peaks = {}
+        self.t, self.local = [], {}
 
-    def _peak(self, name, F, tau, drive=None):
+    def _peak(self, name, F, tau, drive=None, R=None):
         """Raise a joint's peaks by the largest of one state's (F (3,)) or a block's
-        (F (T, 3)) loads."""
+        (F (T, 3)) loads, and record its components in the frame ``R`` ((3, 3) or
+        (T, 3, 3); None: world)."""
         p = self.peaks.setdefault(name, {"peak_force_N": 0.0, "peak_torque_Nm": 0.0})
         p["peak_force_N"] = max(p["peak_force_N"], float(np.max(np.linalg.norm(F, axis=-1))))
         p["peak_torque_Nm"] = max(p["peak_torque_Nm"],
@@ -156,27 +162,58 @@ class ReactionRecorder:
         if drive is not None:
             p["peak_drive_torque"] = max(p.get("peak_drive_torque", 0.0),
                                          float(np.max(np.abs(drive))))
+        if R is not None:
+            F = np.einsum("...ji,...j->...i", R, F)
+            tau = np.einsum("...ji,...j->...i", R, tau)
+        loc = np.concatenate([F, tau], axis=-1).reshape(-1, 6)
+        for k, v in zip(COMPONENTS, loc.T):
+            key = f"peak_{k}"
+            p[key] = max(p.get(key, 0.0), float(np.max(np.abs(v))))
+        self.local.setdefault(name, []).append(loc)
+
+    def _frame(self, link, q, t):
+        """The holding link's rotation at one state ((3, 3)) or a block's ((T, 3, 3))."""
+        pr = self.parts
+        if pr is None or not link or link == "ground":
+            return None
+        a = pr.anchor(link)
+        if np.ndim(t) == 0:
+            return a.rotation(q, t)
+        return np.array([a.rotation(q[k], t[k]) for k in range(len(t))])
 
     def __call__(self, sim, state):
         q, t, lam = state.q, state.t, state.lam
-        self._record(sim, q, t, sim.model.constraint_forces(q, t, lam), lam)
+        self._record(sim, q, t, sim.model.constraint_forces(q, t, lam), lam, state.v)
 
     def observe(self, sim, block):
         """A block of states at once (the compiled loop's constraint forces, the robot's
-        kinematics and inverse dynamics at all its times in a few batched products)."""
+        kinematics and inverse dynamics at all its times in a few batched products); a
+        routed scene's clips, guides and springs state by state."""
         pr = self.parts
-        batched = block.fc is not None and (pr is None or hasattr(pr.trajectory, "sample"))
+        batched = (block.fc is not None and sim.route is None
+                   and (pr is None or hasattr(pr.trajectory, "sample")))
         if not batched:
             for state in block.rows():
                 self(sim, state)
             return
-        self._record(sim, block.q, block.t, block.fc, block.lam)
+        self._record(sim, block.q, block.t, block.fc, block.lam, block.v)
 
-    def _record(self, sim, q, t, fc, lam):
-        """Peaks of one state (q (n,), t float) or a block (q (T, n), t (T,)); ``fc`` the
-        constraints' forces (``Model.constraint_forces``), ``lam`` their multipliers."""
+    def _record(self, sim, q, t, fc, lam, v):
+        """Peaks and components of one state (q (n,), t float) or, without clips, guides
+        and springs, a block (q (T, n), t (T,)); ``fc`` the constraints' forces
+        (``Model.constraint_forces``), ``lam`` their multipliers."""
         md = sim.model
+        self.t.extend(np.atleast_1d(t).tolist())
         link_loads = {}
+
+        def load_link(link, F, tau, here):
+            # the link feels the opposite of the cable's load, at the cable point; loads of
+            # several attachments are summed about the first one's point
+            if not link or link == "ground":
+                return
+            fe, pe, te = link_loads.get(link, (np.zeros_like(F), here.copy(), np.zeros_like(F)))
+            link_loads[link] = (fe - F, pe, te - tau + cross(here - pe, -F))
+
         for c in md.constraints:
             role = c.role
             rows, sl = md.force_slices[id(c)]
@@ -185,20 +222,27 @@ class ReactionRecorder:
                 here = q[..., node: node + 3]
                 F, tau = reaction_from_forces(c, q, fc[..., sl], Anchor.of_node(sim.cable, node),
                                               here)
-                self._peak(c.name, F, tau)
-                if role.link and role.link != "ground":
-                    # the link feels the opposite of the node's load, at the node; loads of
-                    # several attachments are summed about the first one's point
-                    fe, pe, te = link_loads.get(role.link, (np.zeros_like(F), here.copy(),
-                                                            np.zeros_like(F)))
-                    link_loads[role.link] = (fe - F, pe, te - tau + cross(here - pe, -F))
+                self._peak(c.name, F, tau, R=self._frame(role.link, q, t))
+                load_link(role.link, F, tau, here)
+            elif role.kind in ("clip", "guide"):
+                F, tau = c.reaction(q, t, lam[rows])
+                self._peak(c.name, F, tau, R=c.hold_rotation(q, t))
+                load_link(role.link, F, tau, c.anchor_point(q, t))
             elif role.kind == "joint":
                 child = role.child
                 T = np.broadcast_to(t, q.shape[:-1])
-                point = (child.position(q, t) if q.ndim == 1 else
+                one = q.ndim == 1
+                point = (child.position(q, t) if one else
                          np.array([child.position(q[k], T[k]) for k in range(len(q))]))
+                R = (child.rotation(q, t) if one else
+                     np.array([child.rotation(q[k], T[k]) for k in range(len(q))]))
                 F, tau = reaction_from_forces(c, q, fc[..., sl], child, point)
-                self._peak(c.name, F, tau, -lam[..., rows][..., -1] if role.drive else None)
+                self._peak(c.name, F, tau, -lam[..., rows][..., -1] if role.drive else None,
+                           R=R)
+        for sp in self.springs:
+            if sp.link:
+                F, here = sp.link_load(q, v, t)
+                load_link(sp.link, F, np.zeros(3), here)
         pr = self.parts
         if pr is not None:
             if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
@@ -207,11 +251,27 @@ class ReactionRecorder:
                 for jn, (F, M, drive) in out.items():
                     link = pr.robot.joints.get(jn)
                     if link is not None and pr.prescribed.get(link, False):
-                        self._peak(jn, F, M, drive)
+                        self._peak(jn, F, M, drive, R=states[link].R)
 
     def summary(self):
-        """Joint name -> peak force (N) and torque (N m) (and drive torque where driven)."""
+        """Joint name -> peak force (N) and torque (N m), the peak magnitude of each
+        component in the joint's frame, and the drive torque where driven."""
         return self.peaks
+
+    def columns(self):
+        """``reaction:<joint>:<fx|fy|fz|tx|ty|tz>`` histories, N and N m, joint frame."""
+        out = {}
+        for name, rows in self.local.items():
+            A = np.concatenate(rows)
+            if len(A) != len(self.t):
+                continue
+            for k, col in zip(COMPONENTS, A.T):
+                out[f"reaction:{name}:{k.split('_')[0]}"] = col
+        return out
+
+
+#: Reaction components in the joint frame, with units (summary keys ``peak_<component>``).
+COMPONENTS = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
 
 #: Principal strain beyond which the St. Venant-Kirchhoff material's answers are no longer
