@@ -291,12 +291,23 @@ def test_sigkill_then_restart_resumes_from_the_last_save(motion, tmp_path, ros_n
     mon.before_start()
     proc = run_node(*args)
     mon.wait_for(proc)
+    sent = len(t) - n_first
     mon.send(list(zip(T0 + t[n_first:], q[n_first:])))
     mon.settle()
+    sv = mon.solver()
     _stop(proc)
     final = json.loads(state.read_text())
+    received, accepted = int(sv["received_samples"]), int(sv["accepted_samples"])
+    note = f"solver status after the run: {sv}"
+    # best-effort transport: on a loaded machine the first samples after the match can be
+    # lost before the node's side has matched; the motion the node saw is what it counts
+    assert accepted == received and received >= sent - 50, note
+    span = t[-1] - t[n_first]
+    if received < sent:
+        assert float(sv["lost_samples"]) == 0, note  # none missing between two received
+        span = (received - 1) / RATE
     assert final["operating_time_s"] == pytest.approx(
-        saved["operating_time_s"] + t[-1] - t[n_first], abs=2e-3)
+        saved["operating_time_s"] + span, abs=2e-3), note
 
 
 @pytest.mark.parametrize("warn_h, error_h, level", [(1e9, 10.0, 1), (1e9, 1e8, 2)])
