@@ -46,19 +46,22 @@ class BendingRecorder:
         self.t, self.kappa, self.tau = [], [], []
 
     def evaluate(self, q):
-        """Curvature (S,) 1/m and torsion (S,) rad/m at coordinates q."""
-        el = self.cable.element
-        X = el.element_vectors(q[: self.cable.n])
+        """Curvature (S,) 1/m and torsion (S,) rad/m at coordinates q (n,); for a block of
+        states q (T, n): (T, S) each."""
+        el, n = self.cable.element, self.cable.n
+        q = np.asarray(q, float)
+        X = (el.element_vectors(q[:n]) if q.ndim == 1 else
+             np.stack([el.element_vectors(row[:n]) for row in q]))
         Fm = el.section_frames_at(X, self.e, self.lo)
         Fp = el.section_frames_at(X, self.e, self.hi)
         F = el.section_frames_at(X, self.e, self.xi)
         dF = (Fp - Fm) / self.ds[:, None, None]
-        W = dF @ np.swapaxes(F, 1, 2)
-        W = 0.5 * (W - np.swapaxes(W, 1, 2))
-        om = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
-        t = F[:, :, 0]
-        tw = np.einsum("sa,sa->s", om, t)
-        kappa = np.linalg.norm(om - tw[:, None] * t, axis=1)
+        W = dF @ np.swapaxes(F, -1, -2)
+        W = 0.5 * (W - np.swapaxes(W, -1, -2))
+        om = np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], axis=-1)
+        t = F[..., 0]
+        tw = np.einsum("...a,...a->...", om, t)
+        kappa = np.linalg.norm(om - tw[..., None] * t, axis=-1)
         return kappa, (tw if self.torsion_known else np.zeros_like(tw))
 
     def __call__(self, sim, state):
@@ -66,6 +69,13 @@ class BendingRecorder:
         self.t.append(state.t)
         self.kappa.append(k)
         self.tau.append(tw)
+
+    def observe(self, sim, block):
+        """A block of states at once (the frames of every state in a few batched products)."""
+        k, tw = self.evaluate(block.q)
+        self.t.extend(np.asarray(block.t).tolist())
+        self.kappa.extend(k)
+        self.tau.extend(tw)
 
     def columns(self):
         """``curvature:<station>`` (1/m) and ``torsion:<station>`` (rad/m) columns."""
@@ -102,12 +112,23 @@ class SpanRecorder:
         self.peak = {name: (0.0, 0.0) for name, *_ in self.spans}
 
     def _point(self, q, chain, s):
+        """The centre line's world position at arc length ``s`` of q (n,) or (T, n)."""
         e, xi = self.cable.locate(chain, s)
-        return self.maps.vector(q, e, xi, "r")
+        w = self.maps.weights(e, xi, "r")
+        X = np.asarray(q)[..., self.maps.cols(e)]
+        return X.reshape(X.shape[:-1] + (-1, 3)).swapaxes(-1, -2) @ w
 
     def __call__(self, sim, state):
+        self._peaks(state.q, np.array([state.t]))
+
+    def observe(self, sim, block):
+        """A block of states at once."""
+        self._peaks(block.q, np.asarray(block.t))
+
+    def _peaks(self, q, t):
         for name, chain, sa, sb in self.spans:
-            d = np.linalg.norm(self._point(state.q, chain, sb) - self._point(state.q, chain, sa))
-            ratio = float(d / max(sb - sa, 1e-12))
-            if ratio > self.peak[name][0]:
-                self.peak[name] = (ratio, float(state.t))
+            d = np.linalg.norm(self._point(q, chain, sb) - self._point(q, chain, sa), axis=-1)
+            ratio = np.atleast_1d(d) / max(sb - sa, 1e-12)
+            k = int(np.argmax(ratio))
+            if ratio[k] > self.peak[name][0]:
+                self.peak[name] = (float(ratio[k]), float(t[k]))

@@ -179,6 +179,10 @@ class ReactionRecorder:
         a = pr.anchor(link)
         if np.ndim(t) == 0:
             return a.rotation(q, t)
+        if a.kind == "body":
+            return np.swapaxes(q[:, a.offset + 3: a.offset + 12].reshape(-1, 3, 3), 1, 2)
+        if hasattr(a.frame, "angular_many"):  # a driven link: one batched kinematics
+            return a.frame.angular_many(np.asarray(t, float))[0]
         return np.array([a.rotation(q[k], t[k]) for k in range(len(t))])
 
     def __call__(self, sim, state):

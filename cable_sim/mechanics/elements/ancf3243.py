@@ -376,11 +376,12 @@ class ANCF3243:
         xi = np.asarray(xi, float)
         zero = np.zeros_like(xi)
         _, dN = shape_functions(xi, zero, zero, self.lengths[element])
-        F = np.einsum("nia,nik->nak", X[element], dN)      # columns r_x, r_y, r_z
-        t = F[:, :, 0] / np.linalg.norm(F[:, :, 0], axis=1, keepdims=True)
-        w = F[:, :, 1] - np.einsum("na,na->n", F[:, :, 1], t)[:, None] * t
-        w /= np.linalg.norm(w, axis=1, keepdims=True)
-        return np.stack([t, w, np.cross(t, w)], axis=2)
+        # X may carry leading (state) dimensions: (..., E, k, 3) -> frames (..., n, 3, 3)
+        F = np.einsum("...nia,nik->...nak", X[..., element, :, :], dN)  # columns r_x, r_y, r_z
+        t = F[..., 0] / np.linalg.norm(F[..., 0], axis=-1, keepdims=True)
+        w = F[..., 1] - np.einsum("...a,...a->...", F[..., 1], t)[..., None] * t
+        w = w / np.linalg.norm(w, axis=-1, keepdims=True)
+        return np.stack([t, w, np.cross(t, w)], axis=-1)
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
         """World positions of material points, shape (n, 3)."""

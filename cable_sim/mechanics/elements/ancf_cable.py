@@ -464,7 +464,8 @@ class ANCFCable:
         return strain
 
     def section_frames_at(self, X, element, xi):
-        """(n, 3, 3), columns: unit tangent, section width (e1) and height (e2) directions.
+        """(n, 3, 3), columns: unit tangent, section width (e1) and height (e2) directions
+        (X (..., E, 4, 3) with leading state dimensions: frames (..., n, 3, 3)).
 
         ``e_i`` is the minimal rotation of the reference section direction at that material
         point from the reference tangent onto the current tangent (no twist coordinate);
@@ -473,7 +474,8 @@ class ANCFCable:
         """
         element = np.asarray(element, np.int64).reshape(-1)
         pd = self._point_data(element, xi)
-        a = np.einsum("ni,nia->na", pd["dN"], X[element])
+        # X may carry leading (state) dimensions: (..., E, 4, 3) -> frames (..., n, 3, 3)
+        a = np.einsum("ni,...nia->...na", pd["dN"], X[..., element, :, :])
         t = a / np.linalg.norm(a, axis=-1, keepdims=True)
         e1 = minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"])
         e2 = minimal_rotation(pd["t0"], t, pd["n2"], pd["n1"])
