@@ -303,6 +303,12 @@ def build_contact(scene, cable, parts, robot):
         shapes.append(ContactShape(sh.kind, sh.radius, sh.length, sh.size, anchor.frame,
                                    sh.position, rpy_matrix(sh.rpy),
                                    None if sh.link in GROUND else sh.link, f"shape{i}"))
+    known = parts.robot.links if parts is not None else {}
+    unknown = [ln for ln in ct.links if ln not in known]
+    if unknown:
+        raise SceneError(f"{scene.path}: contact.links names unknown link(s) "
+                         f"{', '.join(map(repr, unknown))} (links: "
+                         f"{', '.join(parts.robot.order) if parts is not None else 'none'})")
     if ct.urdf and scene.robot.urdf:
         found, skipped = read_collision_shapes(scene.robot.urdf, set(ct.links) or None)
         for k, ls in enumerate(found):

@@ -49,12 +49,13 @@ def _check_kind(sc, src):
                          "steps; more than 1e9 is not a run that ends")
 
 
-def _directions(where, axis, width, src):
-    for name, v in ((f"{where}.axis", axis), (f"{where}.width_direction", width)):
+def _directions(where, axis, width, src, keys=("axis", "width_direction")):
+    a, w = (f"{where}.{k}" for k in keys)
+    for name, v in ((a, axis), (w, width)):
         if _norm(v) == 0.0:
             raise SceneError(f"{src}: {name} must be a nonzero direction")
     if _norm(_cross(axis, width)) <= 1e-9 * _norm(axis) * _norm(width):
-        raise SceneError(f"{src}: {where}.width_direction is parallel to {where}.axis")
+        raise SceneError(f"{src}: {w} is parallel to {a}")
 
 
 def _check_cable(sc, src):
@@ -251,17 +252,16 @@ def _check_route(sc, src):
                 raise SceneError(f"{src}: {what}[{i}].link = {c.link!r}: this scene has no robot "
                                  "(only 'ground')")
     for i, c in enumerate(sc.clips):
-        _directions(f"clips[{i}]", c.tangent, c.width, src)
+        _directions(f"clips[{i}]", c.tangent, c.width, src, keys=("tangent", "width"))
         if c.mode in ("sliding", "ring") and c.s in (0.0, lengths[c.chain]):
             raise SceneError(f"{src}: clips[{i}] ({c.name}): a sliding guide at the cable's end "
                              "lets it slide out; place it along the cable (0 < s < length)")
     held = {}
-    for i, c in enumerate(sc.clips):
-        if c.mode not in ("sliding", "ring"):
-            other = held.setdefault((c.chain, round(c.s, 9)), c.name)
-            if other != c.name:
-                raise SceneError(f"{src}: clips {other!r} and {c.name!r} hold cable {c.chain} at "
-                                 f"the same arc length {c.s:g} m")
+    for i, c in enumerate(sc.clips):  # a guide's s is where it holds at the mounting
+        other = held.setdefault((c.chain, round(c.s, 9)), c.name)
+        if other != c.name:
+            raise SceneError(f"{src}: clips {other!r} and {c.name!r} hold cable {c.chain} at "
+                             f"the same arc length {c.s:g} m")
     if sc.clips:
         if "attach" in sc.given and any(c.chain == 0 for c in sc.clips):
             raise SceneError(f"{src}: [[clips]] route the cable: give its ends as clips at s = 0 "

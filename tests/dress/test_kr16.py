@@ -2,6 +2,9 @@
 limits it breaks, and each other limit is raised by the variant that breaks it (runs of
 0.3 s: the trajectory checks sample the whole motion whatever the run's length)."""
 
+import re
+from pathlib import Path
+
 import pytest
 
 from cable_sim.runs.job import run_job
@@ -45,3 +48,25 @@ def test_each_kr16_variant_adds_its_warning(sets, expect):
     w, _ = _warnings(*sets)
     assert any(expect in x for x in w), w
     assert len([x for x in w if PLACEHOLDER not in x]) == 1, w
+
+
+@pytest.mark.parametrize("sub, expect", [
+    # a fixed clip at the guide's mounting arc length: two holds on one material point
+    (("s = 0.67", "s = 0.35"), "clips 'guide' and 'forearm_clip' hold cable 0 at the same arc"),
+    (("tangent = [1.0, 0.0, 0.0]", "tangent = [0.0, 0.0, 0.0]"),
+     "clips[0].tangent must be a nonzero direction"),
+    (('links = ["link_4"]', 'links = ["link_9"]'), "contact.links names unknown link(s) 'link_9'"),
+])
+def test_route_mistakes_are_named_before_the_mounting(tmp_path, sub, expect):
+    """Reference: the scene-check promise (exit 2 naming the key): each mistake, written
+    into a copy of the shipped scene, is a SceneError naming it, not a mounting failure."""
+    from cable_sim.scene import SceneError
+
+    src = Path(SCENE).read_text()
+    old, new = sub
+    assert f"\n{old}\n" in src
+    (tmp_path / "robots").symlink_to(Path(SCENE).resolve().parent / "robots")
+    bad = tmp_path / "kr16.toml"
+    bad.write_text(src.replace(f"\n{old}\n", f"\n{new}\n", 1))
+    with pytest.raises(SceneError, match=re.escape(expect)):
+        run_job(load_scene(str(bad), SHORT), life=False)
