@@ -12,7 +12,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 
 from cable_sim.batch.store import FolderLock
 from tests.cli.conftest import cli, inputs  # noqa: F401 - the fixture

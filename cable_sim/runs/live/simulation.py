@@ -65,10 +65,10 @@ class _Sample:
     tau: float = 0.0    # filtered time, s
 
 
-def _record(st, fc=None):
-    """What counting needs of a solver state, copied: ``(q, lam, v, t, fc)`` (``fc``: the
-    constraints' forces where the compiled loop gave them)."""
-    return st.q.copy(), st.lam.copy(), st.v.copy(), st.t, fc
+def _record(st):
+    """What counting needs of a solver state, copied: ``(q, lam, v, t, fc)`` (``fc`` None:
+    the counter solves for the constraints' forces; the compiled loop's states carry them)."""
+    return st.q.copy(), st.lam.copy(), st.v.copy(), st.t, None
 
 
 class LiveSimulation:
