@@ -147,6 +147,41 @@ def test_fuzz_scene_text(data):
     check_outcome(rc, out, err, ["s.toml"])
 
 
+def _dress_text():
+    """The KR16 dress pack cut to 0.01 s on 4 elements, no companion; its robot folder is
+    linked beside the mutated copy."""
+    text = (SCENES / "kr16_dresspack.toml").read_text()
+    return text.replace('kind = "dynamic"\n', 'kind = "dynamic"\nduration = 0.01\n', 1)
+
+
+DRESS = _dress_text()
+#: The lines of the route and its checks ([[clips]], [[springs]], [contact], [[shapes]],
+#: [mount], [checks]): where the dress-pack keys are.
+DRESS_LINES = [i for i, ln in enumerate(DRESS.splitlines())
+               if "=" in ln and not ln.lstrip().startswith("#")]
+
+
+@settings(max_examples=12)
+@given(data=st.data())
+def test_fuzz_dress_pack_scene(data):
+    """The dress-pack scene with a line deleted, duplicated or a value replaced: clips,
+    guides, springs, contact shapes and checks keep the promise too."""
+    lines = DRESS.splitlines()
+    i = data.draw(st.sampled_from(DRESS_LINES))
+    how = data.draw(st.sampled_from(["delete", "duplicate", "value"]))
+    if how == "delete":
+        del lines[i]
+    elif how == "duplicate":
+        lines.insert(i, lines[i])
+    else:
+        lines[i] = lines[i].split("=")[0] + "= " + toml_value(data.draw(VALUES))
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "robots").symlink_to(SCENES / "robots")
+        rc, out, err = _run(folder, "\n".join(lines) + "\n", "--set", "cable.elements=4")
+    check_outcome(rc, out, err, ["s.toml"])
+
+
 CELLS = st.one_of(NUMBERS.map(toml_value), st.text(max_size=6), st.just(""))
 
 
