@@ -141,6 +141,7 @@ class ANCFCable:
                              + np.arange(6)[None, None, :]).reshape(ne, 12)
         #: kept for the strain/stress evaluation (``section.contains``, ``material.lame``)
         self.section, self.material = section, material
+        self._frame_data = {}  # section_frames_at's reference data by (elements, xi)
         E = float(material.youngs_modulus)
         self.EA = E * float(section.area)
         #: bending stiffnesses of the components along (e1, e2) = (width, height)
@@ -473,7 +474,13 @@ class ANCFCable:
         reference width direction (``minimal_rotation``).
         """
         element = np.asarray(element, np.int64).reshape(-1)
-        pd = self._point_data(element, xi)
+        xi = np.asarray(xi, float).reshape(-1)
+        key = (element.tobytes(), xi.tobytes())
+        pd = self._frame_data.get(key)
+        if pd is None:  # the recorders ask for the same stations at every block
+            if len(self._frame_data) >= 16:
+                self._frame_data.clear()
+            pd = self._frame_data[key] = self._point_data(element, xi)
         # X may carry leading (state) dimensions: (..., E, 4, 3) -> frames (..., n, 3, 3)
         a = np.einsum("ni,...nia->...na", pd["dN"], X[..., element, :, :])
         t = a / np.linalg.norm(a, axis=-1, keepdims=True)
