@@ -475,13 +475,11 @@ class ANCFCable:
         """
         element = np.asarray(element, np.int64).reshape(-1)
         xi = np.asarray(xi, float).reshape(-1)
-        key = (element.tobytes(), xi.tobytes())
-        pd = self._frame_data.get(key)
-        if pd is None:  # the recorders ask for the same stations at every block
-            if len(self._frame_data) >= 16:
-                self._frame_data.clear()
-            pd = self._frame_data[key] = self._point_data(element, xi)
-        # X may carry leading (state) dimensions: (..., E, 4, 3) -> frames (..., n, 3, 3)
+        key = (element.tobytes(), xi.tobytes())  # recorders ask for the same stations
+        if key not in self._frame_data:  # a few station sets are kept, not every one asked
+            self._frame_data = {key: self._point_data(element, xi)} | dict(
+                list(self._frame_data.items())[:15])
+        pd = self._frame_data[key]
         a = np.einsum("ni,...nia->...na", pd["dN"], X[..., element, :, :])
         t = a / np.linalg.norm(a, axis=-1, keepdims=True)
         e1 = minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"])
