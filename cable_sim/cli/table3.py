@@ -64,9 +64,12 @@ def cmd_table3(args):
     out = check_writable_folder(args.out) if args.out else None
     progress = not (args.quiet or args.json)
     report, status = {"scene": str(args.scene)}, 0
-    if args.fit:
+    if args.fit is not None:
         names = (paper_fit.DEFAULT_FIT if args.fit == "all"
                  else [n.strip() for n in args.fit.split(",") if n.strip()])
+        if not names:
+            raise SceneError(f"--fit {args.fit!r} names no assumption to fit (known: "
+                             f"{', '.join(paper_fit.ASSUMPTIONS)})")
         rep = paper_fit.fit_table3(scene, names, max_sims=args.max_sims, progress=progress)
         scene = rep.pop("scene")
         report["fit"] = {k: v for k, v in rep.items() if k != "comparison"}

@@ -1,5 +1,11 @@
-"""The base class of every bad-input error (a file, key, value or sample): exit status 2."""
+"""The errors every command reports: bad input (exit status 2) and a model or solver that
+cannot go on (exit status 3; defined here, below the numerics, so that a force element can
+raise it too)."""
 
 
 class InputError(ValueError):
     """Input that cannot be used; the message names the file and the key, line or sample."""
+
+
+class SolverError(RuntimeError):
+    """The solver cannot go on; the message names the cause, time and step size."""

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cable_sim.mechanics.robot import rpy_matrix
+from cable_sim.mechanics.robot import RobotError, rpy_matrix
 from cable_sim.mechanics.visuals import resolve_mesh
 
 
@@ -57,6 +57,52 @@ def mesh_capsule(path, scale):
     return 0.5 * (lo + hi), R, radius, length
 
 
+def _number(g, key):
+    """A geometry element's numeric attribute (ValueError naming it when absent or bad)."""
+    text = g.get(key)
+    if text is None:
+        raise ValueError(f"<{g.tag}> has no {key}")
+    v = float(text)
+    if not np.isfinite(v) or v < 0:
+        raise ValueError(f"<{g.tag}> {key} = {text!r} is not a finite size >= 0")
+    return v
+
+
+def _collision(col, name, folder, shapes, skipped):
+    """Append the LinkShape of one ``<collision>`` of link ``name`` (or why there is none)."""
+    o = col.find("origin")
+    p = _floats(None if o is None else o.get("xyz"), 3, [0, 0, 0])
+    R = rpy_matrix(_floats(None if o is None else o.get("rpy"), 3, [0, 0, 0]))
+    geo = col.find("geometry")
+    if geo is None or not len(geo):
+        return
+    g = geo[0]
+    if g.tag == "box":
+        shapes.append(LinkShape(name, "box", size=tuple(_floats(g.get("size"), 3, [0] * 3)),
+                                p=p, R=R, source="box"))
+    elif g.tag in ("cylinder", "capsule"):
+        shapes.append(LinkShape(name, g.tag, radius=_number(g, "radius"),
+                                length=_number(g, "length"), p=p, R=R, source=g.tag))
+    elif g.tag == "sphere":
+        shapes.append(LinkShape(name, "sphere", radius=_number(g, "radius"), p=p, R=R,
+                                source="sphere"))
+    elif g.tag == "mesh":
+        path, found = resolve_mesh(g.get("filename", ""), folder)
+        if not found:
+            skipped.append((name, f"mesh {g.get('filename')} not found"))
+            return
+        scale = _floats(g.get("scale"), 3, [1, 1, 1])
+        try:
+            c, Rm, radius, length = mesh_capsule(path, scale)
+        except Exception as exc:  # trimesh's errors for unreadable files vary
+            skipped.append((name, f"mesh {path} unreadable ({exc})"))
+            return
+        shapes.append(LinkShape(name, "capsule", radius=radius, length=length,
+                                p=p + R @ c, R=R @ Rm, source=f"mesh {Path(path).name}"))
+    else:
+        skipped.append((name, f"<{g.tag}> is not a shape contact knows"))
+
+
 def read_collision_shapes(urdf, links=None):
     """``(shapes, skipped)``: LinkShapes of the URDF's collisions, and the (link, reason) of
     those that give none."""
@@ -68,33 +114,8 @@ def read_collision_shapes(urdf, links=None):
         if links and name not in links:
             continue
         for col in link.findall("collision"):
-            o = col.find("origin")
-            p = _floats(None if o is None else o.get("xyz"), 3, [0, 0, 0])
-            R = rpy_matrix(_floats(None if o is None else o.get("rpy"), 3, [0, 0, 0]))
-            geo = col.find("geometry")
-            if geo is None or not len(geo):
-                continue
-            g = geo[0]
-            if g.tag == "box":
-                shapes.append(LinkShape(name, "box", size=tuple(_floats(g.get("size"), 3, [0] * 3)),
-                                        p=p, R=R, source="box"))
-            elif g.tag in ("cylinder", "capsule"):
-                shapes.append(LinkShape(name, g.tag, radius=float(g.get("radius")),
-                                        length=float(g.get("length")), p=p, R=R, source=g.tag))
-            elif g.tag == "sphere":
-                shapes.append(LinkShape(name, "sphere", radius=float(g.get("radius")), p=p, R=R,
-                                        source="sphere"))
-            elif g.tag == "mesh":
-                path, found = resolve_mesh(g.get("filename", ""), folder)
-                if not found:
-                    skipped.append((name, f"mesh {g.get('filename')} not found"))
-                    continue
-                scale = _floats(g.get("scale"), 3, [1, 1, 1])
-                try:
-                    c, Rm, radius, length = mesh_capsule(path, scale)
-                except Exception as exc:  # trimesh's errors for unreadable files vary
-                    skipped.append((name, f"mesh {path} unreadable ({exc})"))
-                    continue
-                shapes.append(LinkShape(name, "capsule", radius=radius, length=length,
-                                        p=p + R @ c, R=R @ Rm, source=f"mesh {Path(path).name}"))
+            try:
+                _collision(col, name, folder, shapes, skipped)
+            except (TypeError, ValueError) as exc:  # a missing or malformed attribute
+                raise RobotError(f"{urdf}: link {name!r}: <collision>: {exc}") from None
     return shapes, skipped

@@ -55,6 +55,11 @@ def held_joints(scene, robot, names):
     a SceneError naming them when ``robot.undriven = "error"``.  Only joints whose child
     carries no mass, itself and the links beyond it: a link with mass on an undriven joint
     is a free rigid body (a pendulum), as before."""
+    stray = [jn for jn in scene.mount.joints if jn not in robot.joint_names or jn in names]
+    if stray:
+        raise SceneError(f"{scene.path}: mount.joints names {', '.join(map(repr, stray))}: "
+                         "not a robot joint, or one the trajectory drives (joints: "
+                         f"{', '.join(robot.joint_names)})")
     free = [jn for jn in robot.joint_names
             if jn not in names and _subtree_mass(robot, robot.joints[jn]) == 0.0]
     if not free:

@@ -109,6 +109,9 @@ def check_cycle(scene):
         raise SceneError(f"{scene.path}: the Table 3 fit needs trajectory.positions = "
                          "[[p2], [p3], [p2], [p1], [p2]] (one joint, the cycle read from "
                          "pose 2, where the cable is installed)")
+    if not scene.has_robot or scene.attach.end_link in ("", "ground"):
+        raise SceneError(f"{scene.path}: the Table 3 fit needs the cable's end bracketed to "
+                         "the robot's arm (attach.end_link)")
 
 
 def _poses(scene):

@@ -116,7 +116,6 @@ class ContactSpec:
                       low=1, high=64)
     tolerance: float = key("float", 0.0, "penetration that is warned about, m (0: a tenth "
                            "of the cable's thickness)", low=0.0, high=1.0)
-    between_chains: bool = key("bool", False, "contact between different chains too")
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
-"""The solver's error (exit status 3): it cannot go on."""
+"""The solver's error (exit status 3): it cannot go on (``cable_sim.io.errors``)."""
 
+from cable_sim.io.errors import SolverError
 
-class SolverError(RuntimeError):
-    """The solver cannot go on; the message names the cause, time and step size."""
+__all__ = ["SolverError"]

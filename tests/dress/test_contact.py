@@ -2,6 +2,7 @@
 finite differences, a cable draped over a cylinder against statics, energy in a drop."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -129,3 +130,25 @@ def test_energy_is_conserved_in_a_drop_onto_a_cylinder():
                       - md.loads @ st.q + 0.5 * np.sum(fe.k * np.maximum(gap, 0.0) ** 2))
     assert deepest > 0                          # it hit the cylinder
     assert np.ptp(energy) < 0.01 * cable.total_mass * 9.81 * drop
+
+
+@pytest.mark.parametrize("geometry, expect", [
+    ('<cylinder length="0.2"/>', "<cylinder> has no radius"),
+    ('<sphere radius="abc"/>', "could not convert"),
+    ('<capsule radius="0.1" length="nan"/>', "length = 'nan' is not a finite size"),
+])
+def test_a_bad_urdf_collision_names_its_link(tmp_path, geometry, expect):
+    """Reference: the bad-input promise: a malformed <collision> is a RobotError (exit 2)
+    naming the file and the link, not a TypeError traceback; an unknown tag is skipped
+    with its reason."""
+    from cable_sim.mechanics.collision import read_collision_shapes
+    from cable_sim.mechanics.robot import RobotError
+
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text(f'<robot name="r"><link name="arm"><collision><geometry>{geometry}'
+                    '</geometry></collision></link></robot>')
+    with pytest.raises(RobotError, match=f"link 'arm'.*{re.escape(expect)}"):
+        read_collision_shapes(urdf)
+    urdf.write_text('<robot name="r"><link name="arm"><collision><geometry><cone r="1"/>'
+                    '</geometry></collision></link></robot>')
+    assert read_collision_shapes(urdf) == ([], [("arm", "<cone> is not a shape contact knows")])

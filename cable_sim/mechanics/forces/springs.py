@@ -17,6 +17,8 @@ so the force on the cable is ``f = -T u`` (and ``+T u`` on a body anchor).  Its 
 
 import numpy as np
 
+from cable_sim.io.errors import SolverError
+
 _I3 = np.eye(3)
 
 
@@ -77,10 +79,7 @@ class RetractionSpring:
 
     def state(self, q, v, t):
         """Length (m), tension (N) and lengthening rate (m/s) at the state."""
-        d, w = self._relative(q, v, t)
-        length = float(np.linalg.norm(d))
-        u = d / length
-        rate = float(u @ w)
+        _, _, length, _, rate = self._line(q, v, t)
         return length, self.tension(length, rate)[0], rate
 
     def link_load(self, q, v, t):
@@ -89,11 +88,18 @@ class RetractionSpring:
         d, _, _, u, _, T, _ = self._force(q, v, t)
         return -T * u, self.X_b @ q[self.cols_b] - d
 
-    def _force(self, q, v, t):
+    def _line(self, q, v, t):
+        """The spring's vector d (world), its rate w, length, direction u and rate u.w."""
         d, w = self._relative(q, v, t)
         length = float(np.linalg.norm(d))
+        if not length > 1e-12:  # its line of action is undefined (or the state not finite)
+            raise SolverError(f"spring {self.name!r}: its two points coincide (length "
+                              f"{length:.3g} m at t = {t:.6g} s)")
         u = d / length
-        rate = float(u @ w)
+        return d, w, length, u, float(u @ w)
+
+    def _force(self, q, v, t):
+        d, w, length, u, rate = self._line(q, v, t)
         T, dT = self.tension(length, rate)
         return d, w, length, u, rate, T * self.scale, dT * self.scale
 
