@@ -173,7 +173,8 @@ def program_for(stepper):
 
 def advance(stepper, program, state, dt, n):
     """``n`` steps of ``dt`` from ``state``: the final state and the block of steps
-    ``(t (n,), q (n, nq), v (n, nq), lam (n, m))``.  A step the compiled Newton loop cannot
+    ``(t (n,), q (n, nq), v (n, nq), lam (n, m), fc (n, model.n_forces))`` (``fc``: the
+    constraints' forces of every step).  A step the compiled Newton loop cannot
     converge is taken by the Python stepper (which halves it if it must)."""
     from cable_sim.solvers import _stepping_kernels as _k   # numba: only a compiled run loads it
     from cable_sim.solvers.generalized_alpha import REFRESH_THETA, State

@@ -1,7 +1,7 @@
 """Compiled penalty contact: ``contact_geometry.distance`` and ``penalty`` in loops over
 points and shapes (tested equal to the numpy reference).
 
-``shapes`` (S, 22) rows: kind, radius, h, a_x, a_y, a_z, origin p (3), rotation R (9, row
+``shapes`` (S, 24) rows: kind, radius, h, a_x, a_y, a_z, origin p (3), rotation R (9, row
 major), the shape's velocity at its origin (3) and angular velocity (3); world frame.
 """
 

@@ -9,8 +9,9 @@ foundation modulus per metre of cable, so refining the mesh keeps the force per 
 and regularised Coulomb friction ``-mu N v_t / sqrt(|v_t|^2 + eps^2)``.  The generalized
 force is ``N_I^T f`` on the element's nodal vectors, and its Jacobians follow from the
 point Jacobians ``Kx``, ``Cv`` (exact, ``contact_geometry``) as ``w_I w_J Kx``.  Shapes move
-with prescribed frames (the ground or driven links): their reaction is reported
-(``shape_forces``) and loads the robot's inverse dynamics, not a dynamic body.
+with prescribed frames (the ground or driven links): the force on each link is reported
+(the ``contact:<link>`` outputs); it does not enter the robot's inverse dynamics (the drive
+torques), a stated limit.
 
 The point kernel is compiled (``_contact_numba.contact_points``); ``kernels = "numpy"`` runs
 the vectorised reference (tested equal).
