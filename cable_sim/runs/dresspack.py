@@ -72,6 +72,16 @@ def held_joints(scene, robot, names):
     return free, [float(given.get(jn, 0.0)) for jn in free]
 
 
+def holdable_joints(scene, robot):
+    """Joint -> installation value of every joint a live sample may leave out: those whose
+    child carries no mass (``held_joints``' rule; none when ``robot.undriven = "error"``)."""
+    if scene.robot.undriven == "error":
+        return {}
+    given = dict(zip(scene.mount.joints, scene.mount.positions or [0.0] * len(scene.mount.joints)))
+    return {jn: float(given.get(jn, 0.0)) for jn in robot.joint_names
+            if _subtree_mass(robot, robot.joints[jn]) == 0.0}
+
+
 def _subtree_mass(robot, link):
     """Mass of a link and every link beyond it, kg."""
     return robot.links[link].mass + sum(_subtree_mass(robot, ch) for ch in robot.children(link))

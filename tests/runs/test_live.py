@@ -327,3 +327,21 @@ def test_accumulator_state_and_the_damage_guard():
     with pytest.raises(ValueError):
         b.push(np.array([[math.nan, 0, 0]]))
     assert np.all(b.damage()["none"] == before)  # all or nothing
+
+
+def test_a_massless_joint_the_samples_leave_out_is_held_as_offline(motion, tmp_path):
+    """Reference: the offline rule (runs.dresspack.held_joints): a joint whose links carry
+    no mass, absent from the samples, is held at its installation value; the same damage
+    as the scene without it (the tool link carries nothing)."""
+    scene, t, q, _ = motion
+    text = SCENE.read_text() + (
+        '\n[[links]]\nname = "tool"\nparent = "arm"\njoint = "joint_tool"\n'
+        'type = "revolute"\norigin = [0.5, 0.0, 0.0]\naxis = [1.0, 0.0, 0.0]\n')
+    (tmp_path / "tool.toml").write_text(text)
+    with_tool = LiveSimulation(load_scene(tmp_path / "tool.toml", OVERRIDES))
+    plain = LiveSimulation(scene)
+    for f in _feeds(t[:150], q[:150]):
+        with_tool.feed(*f)
+        plain.feed(*f)
+    assert sum(with_tool.health.rejected.values()) == 0
+    np.testing.assert_allclose(_damage(with_tool), _damage(plain), rtol=1e-9, atol=1e-30)

@@ -18,17 +18,19 @@ class Rejected(Exception):
         self.kind = kind
 
 
-def joint_vector(names, positions, joints, known, joint_map, ignored):
+def joint_vector(names, positions, joints, known, joint_map, ignored, held=None):
     """Positions (len(joints),) in the order of ``joints`` (the scene's) from a sample's
     ``names`` and ``positions``; ``known``: every joint the robot has; names it lacks are
-    added to the set ``ignored``.  Raises ``Rejected``."""
+    added to the set ``ignored``; ``held``: joint -> value of joints a sample may leave out
+    (massless, held at their installation value as offline).  Raises ``Rejected``."""
+    held = held or {}
     names = [joint_map.get(n, n) for n in names]
     positions = np.asarray(positions, float).reshape(-1)
     if len(names) != len(positions):
         raise Rejected("nan", f"{len(names)} names but {len(positions)} positions")
     index = {n: i for i, n in enumerate(names)}
     unknown = [n for n in names if n not in known]
-    missing = [j for j in joints if j not in index]
+    missing = [j for j in joints if j not in index and j not in held]
     if missing and unknown:
         raise Rejected("unknown_joint", f"unknown joint(s) {', '.join(unknown)} and "
                        f"joint(s) missing: {', '.join(missing)} (the scene has "
@@ -37,7 +39,7 @@ def joint_vector(names, positions, joints, known, joint_map, ignored):
     if missing:
         raise Rejected("missing_joint", f"joint(s) missing: {', '.join(missing)}")
     ignored.update(unknown)
-    q = positions[[index[j] for j in joints]]
+    q = np.array([positions[index[j]] if j in index else held[j] for j in joints])
     bad = [joints[i] for i in np.flatnonzero(~np.isfinite(q))]
     if bad:
         raise Rejected("nan", f"non-finite position for joint(s) {', '.join(bad)}")

@@ -30,6 +30,7 @@ import numpy as np
 
 from cable_sim.fatigue._rainflow_kernels import load_compiled
 from cable_sim.runs.build import build, make_robot
+from cable_sim.runs.dresspack import holdable_joints
 from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
 from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter
@@ -66,8 +67,7 @@ class _Sample:
 
 
 def _record(st):
-    """What counting needs of a solver state, copied: ``(q, lam, v, t, fc)`` (``fc`` None:
-    the counter solves for the constraints' forces; the compiled loop's states carry them)."""
+    """What counting needs of a solver state, copied: ``(q, lam, v, t, fc = None)``."""
     return st.q.copy(), st.lam.copy(), st.v.copy(), st.t, None
 
 
@@ -102,7 +102,7 @@ class LiveSimulation:
             raise ValueError(f"{scene.path}: the live simulation needs a robot scene")
         self.robot = robot
         self.joints = list(robot.joint_names)
-        self._known = set(robot.joints)
+        self._known, self._held = set(robot.joints), holdable_joints(scene, robot)
         self.limits = JointLimits.of_robot(robot, self.joints, acceleration_limit)
         self.health = Health()
         self.clock = SampleClock(self.max_gap)
@@ -151,7 +151,7 @@ class LiveSimulation:
     # --- input ------------------------------------------------------------------------------
     def _joint_vector(self, names, positions):
         return joint_vector(names, positions, self.joints, self._known, self.joint_map,
-                            self.health.ignored_joints)
+                            self.health.ignored_joints, self._held)
 
     def feed(self, stamp, names, positions, receive_time=None, tag=None):
         """Offer one joint sample; the model advances as far as the samples allow.
