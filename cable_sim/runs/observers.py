@@ -196,9 +196,11 @@ class ReactionRecorder:
         pr = self.parts
         batched = (block.fc is not None and sim.route is None
                    and (pr is None or hasattr(pr.trajectory, "sample")))
-        if not batched:
-            for state in block.rows():
-                self(sim, state)
+        if not batched:  # state by state, with the constraints' forces the block has
+            for k, st in enumerate(block.rows()):
+                fc = (block.fc[k] if block.fc is not None
+                      else sim.model.constraint_forces(st.q, st.t, st.lam))
+                self._record(sim, st.q, st.t, fc, st.lam, st.v)
             return
         self._record(sim, block.q, block.t, block.fc, block.lam, block.v)
 
