@@ -93,12 +93,19 @@ def test_an_undriven_joint_is_held_with_a_notice_or_named():
         run_job(build_scene(raw, "held"), life=False)
 
 
-def test_kr16_scene_refuses_an_element_without_twist():
-    """Axes 4 and 6 twist the hose between its fixed clip and the flange: ancf_cable is
-    refused with the clips named."""
+def test_kr16_route_with_a_fixed_forearm_clip_refuses_an_element_without_twist():
+    """With the forearm guide made a fixed clip, axis 6 twists the hose between it and the
+    flange bracket (the bracket's direction is the A6 axis: a quarter turn at A6 = 90
+    degrees): ancf_cable is refused with the clips named."""
     from cable_sim.scene import load_scene
     from cable_sim.runs.build import build
-    sc = load_scene("scenes/kr16_dresspack.toml", ["cable.element=ancf_cable"])
+    clips = ('clips=[{name = "guide", s = 0.2, link = "link_3", mode = "sliding", '
+             'position = [-0.10, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
+             '{name = "forearm_clip", s = 0.71, link = "link_4", mode = "fixed", '
+             'position = [-0.26, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
+             '{name = "flange", s = 1.2, link = "link_6", mode = "fixed", '
+             'position = [0.20, 0.0, 0.055], tangent = [1.0, 0.0, 0.0]}]')
+    sc = load_scene("scenes/kr16_dresspack.toml", ["cable.element=ancf_cable", clips])
     with pytest.raises(SceneError, match="twists the cable between clips 'forearm_clip' and "
-                       "'flange' by up to 75 degrees"):
+                       "'flange' by up to 90 degrees"):
         build(sc)

@@ -22,23 +22,23 @@ def test_the_short_run_reports_bending_torsion_reactions_and_the_placeholders():
     s = job.summary
     assert len(w) == 1 and PLACEHOLDER in w[0]
     assert s["bending"]["torsion_modelled"] and s["bending"]["min_bend_radius_m"] > 0
-    assert set(s["mounting"]["holds"]) == {"guide", "forearm_clip", "flange"}
+    assert set(s["mounting"]["holds"]) == {"guide", "forearm_guide", "flange"}
     assert s["springs"]["retractor"]["peak_force_N"] > 0
     assert "reaction:flange:fx" in job.columns and "spring:retractor:force" in job.columns
-    assert "curvature:s0mm" in job.columns and "torsion:s1150mm" in job.columns
+    assert "curvature:s0mm" in job.columns and "torsion:s1200mm" in job.columns
     assert "contact:link_4" in job.columns
 
 
 @pytest.mark.parametrize("sets, expect", [
     (["cable.min_bend_radius=5.0"], "bend radius"),
-    # the hose first touches link_4 at t = 0.42 s
-    (["contact.tolerance=1e-9", "scene.duration=0.5"], "penetrates a contact shape"),
+    # the hose first touches link_4 at t = 0.51 s
+    (["contact.tolerance=1e-9", "scene.duration=0.6"], "penetrates a contact shape"),
     # the cycle 1.67 times faster: A4 turns 3.14 rad in 0.9 s, peak 1.875 x 3.49 = 6.54 rad/s
     # against its 5.76 rad/s limit (its average is within it: a faster cycle's average
     # beyond the limit is the trajectory's error, not a warning); A6, 10.7 rad/s, is within
     (["trajectory.times=[0.0, 0.9, 1.8, 2.7, 3.6]"], "joint_a4 peaks at 6.5"),
     (["trajectory.positions=[[0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0], [0.6, -1.3, 1.3, 1.5708,"
-      " 2.4, 1.5708], [0.6, -1.3, 1.3, -1.5708, -0.6, -1.5708], [-0.4, -1.4, 1.5, 0.8, 0.3,"
+      " 2.4, 1.5708], [0.6, -1.3, 1.3, -1.5708, -0.45, -1.5708], [-0.4, -1.4, 1.5, 0.8, 0.3,"
       " 0.8], [0.0, -1.5708, 1.5708, 0.0, 0.0, 0.0]]"], "joint_a5 reaches 2.4"),
 ])
 def test_each_kr16_variant_adds_its_warning(sets, expect):
