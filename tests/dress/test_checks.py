@@ -103,8 +103,8 @@ def test_kr16_route_with_a_fixed_forearm_clip_refuses_an_element_without_twist()
              'position = [-0.10, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
              '{name = "forearm_clip", s = 0.71, link = "link_4", mode = "fixed", '
              'position = [-0.26, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
-             '{name = "flange", s = 1.2, link = "link_6", mode = "fixed", '
-             'position = [0.20, 0.0, 0.055], tangent = [1.0, 0.0, 0.0]}]')
+             '{name = "flange", s = 1.28, link = "link_6", mode = "fixed", '
+             'position = [0.28, 0.0, 0.055], tangent = [1.0, 0.0, 0.0]}]')
     sc = load_scene("scenes/kr16_dresspack.toml", ["cable.element=ancf_cable", clips])
     with pytest.raises(SceneError, match="twists the cable between clips 'forearm_clip' and "
                        "'flange' by up to 90 degrees"):
