@@ -94,12 +94,12 @@ def test_an_undriven_joint_is_held_with_a_notice_or_named():
 
 
 def test_kr16_route_with_a_fixed_forearm_clip_refuses_an_element_without_twist():
-    """With the forearm guide made a fixed clip, axis 6 twists the hose between it and the
+    """With the forearm guide ring made a fixed clip, axis 6 twists the hose between it and the
     flange bracket (the bracket's direction is the A6 axis: a quarter turn at A6 = 90
     degrees): ancf_cable is refused with the clips named."""
     from cable_sim.scene import load_scene
     from cable_sim.runs.build import build
-    clips = ('clips=[{name = "guide", s = 0.2, link = "link_3", mode = "sliding", '
+    clips = ('clips=[{name = "guide", s = 0.2, link = "link_3", mode = "ring", '
              'position = [-0.10, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
              '{name = "forearm_clip", s = 0.71, link = "link_4", mode = "fixed", '
              'position = [-0.26, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '

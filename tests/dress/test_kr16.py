@@ -31,8 +31,8 @@ def test_the_short_run_reports_bending_torsion_reactions_and_the_placeholders():
 
 @pytest.mark.parametrize("sets, expect", [
     (["cable.min_bend_radius=5.0"], "bend radius"),
-    # the hose first touches link_4 at t = 0.73 s
-    (["contact.tolerance=1e-9", "scene.duration=0.8"], "penetrates a contact shape"),
+    # the hose first touches the wrist housing (link_5) at t = 0.78 s
+    (["contact.tolerance=1e-9", "scene.duration=0.9"], "penetrates a contact shape"),
     # the cycle 1.67 times faster: A4 turns 3.14 rad in 0.9 s, peak 1.875 x 3.49 = 6.54 rad/s
     # against its 5.76 rad/s limit (its average is within it: a faster cycle's average
     # beyond the limit is the trajectory's error, not a warning); A6, 10.7 rad/s, is within
