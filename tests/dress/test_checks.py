@@ -99,11 +99,9 @@ def test_kr16_route_with_a_fixed_forearm_clip_refuses_an_element_without_twist()
     degrees): ancf_cable is refused with the clips named."""
     from cable_sim.scene import load_scene
     from cable_sim.runs.build import build
-    clips = ('clips=[{name = "guide", s = 0.2, link = "link_3", mode = "ring", '
-             'position = [-0.10, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
-             '{name = "forearm_clip", s = 0.71, link = "link_4", mode = "fixed", '
+    clips = ('clips=[{name = "forearm_clip", s = 0.25, link = "link_4", mode = "fixed", '
              'position = [-0.26, 0.0, 0.16], tangent = [1.0, 0.0, 0.0]}, '
-             '{name = "flange", s = 1.28, link = "link_6", mode = "fixed", '
+             '{name = "flange", s = 0.84, link = "link_6", mode = "fixed", '
              'position = [0.28, 0.0, 0.055], tangent = [1.0, 0.0, 0.0]}]')
     sc = load_scene("scenes/kr16_dresspack.toml", ["cable.element=ancf_cable", clips])
     with pytest.raises(SceneError, match="twists the cable between clips 'forearm_clip' and "

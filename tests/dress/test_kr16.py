@@ -22,16 +22,16 @@ def test_the_short_run_reports_bending_torsion_reactions_and_the_placeholders():
     s = job.summary
     assert len(w) == 1 and PLACEHOLDER in w[0]
     assert s["bending"]["torsion_modelled"] and s["bending"]["min_bend_radius_m"] > 0
-    assert set(s["mounting"]["holds"]) == {"guide", "forearm_guide", "flange"}
+    assert set(s["mounting"]["holds"]) == {"forearm_guide", "flange"}
     assert s["springs"]["retractor"]["peak_force_N"] > 0
     assert "reaction:flange:fx" in job.columns and "spring:retractor:force" in job.columns
-    assert "curvature:s0mm" in job.columns and "torsion:s1280mm" in job.columns
+    assert "curvature:s0mm" in job.columns and "torsion:s840mm" in job.columns
     assert "contact:link_4" in job.columns
 
 
 @pytest.mark.parametrize("sets, expect", [
     (["cable.min_bend_radius=5.0"], "bend radius"),
-    # the hose first touches the wrist housing (link_5) at t = 0.78 s
+    # the hose first touches the wrist housing (link_5) at t = 0.73 s
     (["contact.tolerance=1e-9", "scene.duration=0.9"], "penetrates a contact shape"),
     # the cycle 1.67 times faster: A4 turns 3.14 rad in 0.9 s, peak 1.875 x 3.49 = 6.54 rad/s
     # against its 5.76 rad/s limit (its average is within it: a faster cycle's average
