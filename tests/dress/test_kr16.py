@@ -52,7 +52,7 @@ def test_each_kr16_variant_adds_its_warning(sets, expect):
 
 @pytest.mark.parametrize("sub, expect", [
     # a fixed clip at the guide's mounting arc length: two holds on one material point
-    (("s = 0.67", "s = 0.35"), "clips 'guide' and 'forearm_clip' hold cable 0 at the same arc"),
+    (("s = 0.84", "s = 0.25"), "clips 'forearm_guide' and 'flange' hold cable 0 at the same arc"),
     (("tangent = [1.0, 0.0, 0.0]", "tangent = [0.0, 0.0, 0.0]"),
      "clips[0].tangent must be a nonzero direction"),
     (('links = ["link_4"]', 'links = ["link_9"]'), "contact.links names unknown link(s) 'link_9'"),
