@@ -276,8 +276,10 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
     res = least_squares(residual, x0, bounds=(lo, hi), method="trf", x_scale="jac",
                         diff_step=diff_step, max_nfev=max_nfev, xtol=1e-8, ftol=1e-8)
     prog.close()
-    x = res.x if 2 * res.cost <= best["cost"] + 1e-30 else best["x"]
-    # the statistics of the 18 cells (the penalty rows are zero where the constraints hold)
+    at_optimum = 2 * res.cost <= best["cost"] + 1e-30
+    x = res.x if at_optimum else best["x"]
+    # the statistics of the 18 cells (the penalty rows are zero where the constraints hold),
+    # from the optimizer's Jacobian: at its final point, which may not be the best one seen
     st = fit_statistics(res.jac[:18], res.fun[:18], names)
     fitted = {}
     for i, n in enumerate(names):
@@ -305,6 +307,8 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
             "message": res.message if converged else
             f"did not converge: {res.message} (best point found is reported)",
             "correlation": st["correlation"], "not_identifiable": st["not_identifiable"],
+            "statistics_at": "the reported point" if at_optimum else
+            "the optimizer's final point (a better point seen on the way is reported)",
             "scene": sc}
 
 
