@@ -1,9 +1,8 @@
 """Fixtures for the ROS 2 tests: an isolated ROS graph for each test run.
 
-Every run gets its own ``ROS_DOMAIN_ID`` (from the pid), discovery limited to this
-machine and UDP transport only (no shared memory), so tests neither see nor disturb
-other ROS 2 processes; the settings go to the test process before ``rclpy.init`` and to
-every subprocess.
+Every run gets its own ``ROS_DOMAIN_ID`` (from the pid) and discovery limited
+to this machine, so tests neither see nor disturb other ROS 2 processes; the
+settings go to the test process before ``rclpy.init`` and to every subprocess.
 """
 
 from __future__ import annotations
@@ -30,7 +29,6 @@ def ros_isolation() -> Iterator[dict[str, str]]:
         "ROS_AUTOMATIC_DISCOVERY_RANGE",
         "ROS_STATIC_PEERS",
         "AMENT_PREFIX_PATH",
-        "FASTDDS_BUILTIN_TRANSPORTS",
     )
     saved = {name: os.environ.get(name) for name in names}
     ensure_ament_prefix()
@@ -38,10 +36,6 @@ def ros_isolation() -> Iterator[dict[str, str]]:
     os.environ["ROS_DOMAIN_ID"] = str(os.getpid() % 100 + 1)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.pop("ROS_STATIC_PEERS", None)
-    # UDP on the loopback only: Fast DDS's shared-memory ports of a node the tests SIGKILL
-    # outlive it, and a later player's publish into them blocked, deaf to SIGINT (two
-    # looping-player tests hung so in one full run)
-    os.environ["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
     yield {name: os.environ[name] for name in names if name in os.environ}
     for name, value in saved.items():
         if value is None:
