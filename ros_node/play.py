@@ -382,8 +382,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     # rclpy's own handlers would only shut the context down; we want Ctrl-C
-    # and SIGTERM to unwind playback so publishers are destroyed cleanly.
+    # and SIGTERM to unwind playback so publishers are destroyed cleanly.  SIGINT too,
+    # explicitly: a player started in the background by a shell without job control
+    # inherits SIGINT ignored, and Python then installs no handler (kill -INT did nothing)
     previous_term = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
+    previous_int0 = signal.signal(signal.SIGINT, _raise_keyboard_interrupt)
     node = None
     try:
         try:
@@ -413,13 +416,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     finally:
         # a second Ctrl-C must not interrupt the clean-up with a traceback
-        previous_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
         signal.signal(signal.SIGTERM, previous_term)
-        signal.signal(signal.SIGINT, previous_int)
+        signal.signal(signal.SIGINT, previous_int0)
     return 0
 
 
