@@ -106,6 +106,15 @@ def _newton(model, q, lam, t, tol=1e-10, max_iter=40, natural=True):
     raise SolverError(f"no convergence in {max_iter} Newton iterations")
 
 
+def _at_once_or_continue(solve, steps, what):
+    """``solve(1.0)`` in one step, else by ``_continue``; the number of accepted steps."""
+    try:
+        solve(1.0)
+        return 1
+    except SolverError:
+        return _continue(solve, steps, what)
+
+
 def _continue(solve, steps, what):
     """Advance a parameter from 0 to 1 in ``steps`` steps, halving failed ones; returns the
     number of accepted steps."""
@@ -200,17 +209,9 @@ def mount(sim):
             soft = [SlideSpring(lk.cols[0], lk.value) for lk in locks]
             soft_model = Model(md.cable, md.q0, md.constraints, md.loads, md.parts,
                                force_elements=md.force_elements + soft)
-            try:
-                release(1.0)
-                steps2 = 1
-            except SolverError:
-                steps2 = _continue(release, 4, "releasing the guides")
+            steps2 = _at_once_or_continue(release, 4, "releasing the guides")
         else:
-            try:
-                phase2(1.0)
-                steps2 = 1
-            except SolverError:
-                steps2 = _continue(phase2, 8, "loading the springs and the loads")
+            steps2 = _at_once_or_continue(phase2, 8, "loading the springs and the loads")
     finally:
         for sp in springs:
             sp.scale = 1.0
