@@ -129,16 +129,11 @@ def twist_angle(R, axis):
     return 2.0 * math.atan2(p, w)
 
 
-class MountFrame:
-    """A frame moved from pose ``(p0, R0)`` to ``(p1, R1)`` as ``t`` goes from 0 to 1: the
-    position on the straight line, the rotation on the geodesic (its velocities are zero:
-    mounting is a sequence of static states)."""
+class _MountPath:
+    """A frame along a mounting path, ``t`` in [0, 1] (subclasses give ``_at(t)``): the
+    pose, and the last state kept (Newton asks for the same ``t`` repeatedly)."""
 
-    def __init__(self, p0, R0, p1, R1):
-        self.p0, self.R0 = np.asarray(p0, float), np.asarray(R0, float)
-        self.dp = np.asarray(p1, float) - self.p0
-        self.w = rotation_log(self.R0.T @ np.asarray(R1, float))
-        self._t, self._state = None, None
+    _t = _state = None
 
     def pose(self, t):
         """Origin and rotation at ``t``."""
@@ -149,10 +144,24 @@ class MountFrame:
         """The frame at ``t`` in [0, 1]."""
         if t != self._t:
             t = min(max(t, 0.0), 1.0)
-            self._state = FrameState(self.p0 + t * self.dp, self.R0 @ rotation_exp(t * self.w),
-                                     _Z3, _Z3, _Z3, _Z3)
+            self._state = self._at(t)
             self._t = t
         return self._state
+
+
+class MountFrame(_MountPath):
+    """A frame moved from pose ``(p0, R0)`` to ``(p1, R1)`` as ``t`` goes from 0 to 1: the
+    position on the straight line, the rotation on the geodesic (its velocities are zero:
+    mounting is a sequence of static states)."""
+
+    def __init__(self, p0, R0, p1, R1):
+        self.p0, self.R0 = np.asarray(p0, float), np.asarray(R0, float)
+        self.dp = np.asarray(p1, float) - self.p0
+        self.w = rotation_log(self.R0.T @ np.asarray(R1, float))
+
+    def _at(self, t):
+        return FrameState(self.p0 + t * self.dp, self.R0 @ rotation_exp(t * self.w),
+                          _Z3, _Z3, _Z3, _Z3)
 
 
 def natural_offset(w, length):
@@ -171,7 +180,7 @@ def natural_offset(w, length):
     return M[:, 0]
 
 
-class RelativeMountFrame:
+class RelativeMountFrame(_MountPath):
     """A hold's mounting path relative to the previous hold along the cable (``parent``):
     the relative rotation vector goes linearly from the manufactured ``w0`` to the route's
     ``w1``, and the relative position follows the uniformly bent rod between them
@@ -190,24 +199,13 @@ class RelativeMountFrame:
             self.w1 = self.w1 * (1.0 - 2.0 * math.pi / a)
         self.r0 = np.asarray(c0, float) - natural_offset(self.w0, self.ds)
         self.r1 = np.asarray(c1, float) - natural_offset(self.w1, self.ds)
-        self._t, self._state = None, None
 
-    def pose(self, t):
-        """Origin and rotation at ``t``."""
-        st = self.state(t)
-        return st.p, st.R
-
-    def state(self, t):
-        """The frame at ``t`` in [0, 1]."""
-        if t != self._t:
-            t = min(max(t, 0.0), 1.0)
-            pp, PR = self.parent.pose(t)
-            w = (1.0 - t) * self.w0 + t * self.w1
-            b = t * t          # the rest of the position late: once the rod is bent, not straight
-            c = natural_offset(w, self.ds) + (1.0 - b) * self.r0 + b * self.r1
-            self._state = FrameState(pp + PR @ c, PR @ rotation_exp(w), _Z3, _Z3, _Z3, _Z3)
-            self._t = t
-        return self._state
+    def _at(self, t):
+        pp, PR = self.parent.pose(t)
+        w = (1.0 - t) * self.w0 + t * self.w1
+        b = t * t          # the rest of the position late: once the rod is bent, not straight
+        c = natural_offset(w, self.ds) + (1.0 - b) * self.r0 + b * self.r1
+        return FrameState(pp + PR @ c, PR @ rotation_exp(w), _Z3, _Z3, _Z3, _Z3)
 
 
 def align_shape(shape, s, p, R):
