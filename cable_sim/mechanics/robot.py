@@ -233,6 +233,16 @@ def _rotation(axis, angle):
     return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
+def forward_many(robot, trajectory, t):
+    """``robot.forward`` at the times ``t`` (T,) of ``trajectory`` in one batch (link ->
+    FrameState of (T, 3) vectors and (T, 3, 3) rotations, world frame)."""
+    P, V, A = trajectory.sample(np.asarray(t, float))
+    names = trajectory.names
+    return robot.forward({n: P[:, j] for j, n in enumerate(names)},
+                         {n: V[:, j] for j, n in enumerate(names)},
+                         {n: A[:, j] for j, n in enumerate(names)})
+
+
 class LinkFrame:
     """A link whose motion is fully prescribed by the trajectory: a moving frame.
 
@@ -254,11 +264,7 @@ class LinkFrame:
     def angular_many(self, t):
         """Rotation (T, 3, 3) and angular velocity (T, 3) of the attachment frame at the
         times ``t`` (T,), world frame, in one batched forward kinematics."""
-        P, V, A = self.trajectory.sample(np.asarray(t, float))
-        names = self.trajectory.names
-        st = self.robot.forward({n: P[:, j] for j, n in enumerate(names)},
-                                {n: V[:, j] for j, n in enumerate(names)},
-                                {n: A[:, j] for j, n in enumerate(names)})[self.link]
+        st = forward_many(self.robot, self.trajectory, t)[self.link]
         T = len(t)
         return (np.broadcast_to(st.R, (T, 3, 3)) @ self.R_offset,
                 np.broadcast_to(st.w, (T, 3)))

@@ -13,7 +13,7 @@ from cable_sim.mechanics.bodies import NaturalBody
 from cable_sim.mechanics.constraints.dot import Anchor
 from cable_sim.mechanics.constraints.robot_joints import body_frame, link_joint
 from cable_sim.mechanics.frames import FixedFrame
-from cable_sim.mechanics.robot import KinematicsCache, LinkFrame, RobotError
+from cable_sim.mechanics.robot import KinematicsCache, LinkFrame, RobotError, forward_many
 
 
 class RobotParts:
@@ -89,11 +89,7 @@ class RobotParts:
     def kin_many(self, t):
         """``forward`` of the robot at the times ``t`` (T,) in one batch (link -> FrameState
         of (T, 3) vectors)."""
-        P, V, A = self.trajectory.sample(t)
-        names = self.trajectory.names
-        return self.robot.forward({n: P[:, j] for j, n in enumerate(names)},
-                                  {n: V[:, j] for j, n in enumerate(names)},
-                                  {n: A[:, j] for j, n in enumerate(names)})
+        return forward_many(self.robot, self.trajectory, t)
 
     def link_poses(self, q, t):
         """World pose of every link frame, shape (L, 4, 4), in ``robot.order``.
