@@ -288,6 +288,30 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
     return result
 
 
+def _reaction_unit(rest):
+    comp = rest.rpartition(":")[2]                  # fx ... tz
+    unit, what = ("N", "force") if comp[0] == "f" else ("N m", "torque")
+    return (f"{unit}, the {comp[1]} component of the {what} of the joint's reaction, in the "
+            "joint's frame (robot joints: the child link's; clamps and brackets: the holding "
+            "link's; clips and guides: the hold's tangent, width, height)")
+
+
+#: ``history.csv`` column families of the dress-pack recorders -> their unit and meaning.
+DRESS_UNITS = {
+    "curvature": lambda st: "1/m, the centre line's curvature at the station (bend radius "
+                            "= 1 / curvature)",
+    "torsion": lambda st: "rad/m, the section frame's twist rate about the tangent (0: an "
+                          "element without a twist coordinate)",
+    "reaction": _reaction_unit,
+    "spring": lambda rest: ("N, the spring's tension" if rest.endswith(":force")
+                            else "m, the spring's length"),
+    "guide": lambda rest: "m, the arc length of the cable at the guide",
+    "contact": lambda rest: ("m, the deepest point's penetration (negative: the clearance)"
+                             if rest == "penetration" else
+                             f"N, the force of {rest}'s contact shapes on the cable (magnitude)"),
+}
+
+
 def history_units(result):
     """``history.json``: every ``history.csv`` column's unit and meaning, and how the
     life is counted from the ``counted:<point>`` columns (a command that reproduces it)."""
@@ -309,6 +333,8 @@ def history_units(result):
         elif q == "damage":
             cols[name] = (f"1, Miner damage since t = 0 ({fat.methods[0]}, residue as half "
                           "cycles)")
+        elif q in DRESS_UNITS:
+            cols[name] = DRESS_UNITS[q](point)
     out = {"columns": cols, "rows": "every solver.output_every-th step "
            f"({scene.solver.output_every}); the life counts every step"}
     if result.life is not None:

@@ -70,3 +70,17 @@ def test_route_mistakes_are_named_before_the_mounting(tmp_path, sub, expect):
     bad.write_text(src.replace(f"\n{old}\n", f"\n{new}\n", 1))
     with pytest.raises(SceneError, match=re.escape(expect)):
         run_job(load_scene(str(bad), SHORT), life=False)
+
+
+def test_every_history_column_of_the_dress_pack_has_its_unit():
+    """Reference: history.json's promise, every history.csv column's unit and meaning:
+    also the dress-pack families (curvature, torsion, reactions, springs, guides, contact)."""
+    from cable_sim.runs.job import history_units
+
+    job = run_job(load_scene(SCENE, SHORT), life=False)
+    units = history_units(job)["columns"]
+    assert [c for c in job.columns if c not in units] == []
+    assert units["curvature:s0mm"].startswith("1/m")
+    assert units["reaction:flange:tz"].startswith("N m") and "joint's frame" in units[
+        "reaction:flange:tz"]
+    assert units["spring:retractor:force"].startswith("N,")
