@@ -113,10 +113,39 @@ class FrameRecorder:
         self.forces, self.torques = [], []
         self.events = []
 
-    def __call__(self, sim, state):
+    def _kept(self):
+        """Count a call; whether its state is a frame (every ``stride``-th)."""
         self.calls += 1
-        if (self.calls - 1) % self.stride:
+        return (self.calls - 1) % self.stride == 0
+
+    def __call__(self, sim, state):
+        if self._kept():
+            self._geometry(sim, state)
+            _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t,
+                                              tensors=False)
+            self._add_fields(qty)
+
+    def observe(self, sim, block):
+        """A block of states at once: the fields of its frames in one batched evaluation
+        (with the block's constraint forces), the geometry frame by frame."""
+        keep = np.array([self._kept() for _ in range(len(block.t))], bool)
+        if not keep.any():
             return
+        frames = block if keep.all() else block.select(keep)
+        for state in frames.rows():
+            self._geometry(sim, state)
+        _, _, qty = self._fields.evaluate(frames.q, frames.lam, frames.v, frames.t,
+                                          frames.fc, tensors=False)
+        for k in range(len(frames.t)):
+            self._add_fields({n: v[k] for n, v in qty.items()})
+
+    def _add_fields(self, qty):
+        m = self._n_mid
+        self.counted_tb.append(qty[self.quantity][:m].reshape(-1, 2))
+        self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))
+        self.poi_counted.append(qty[self.quantity][m:])
+
+    def _geometry(self, sim, state):
         cab = sim.cable
         q = state.q[: cab.n]
         el = cab.element
@@ -128,11 +157,6 @@ class FrameRecorder:
         self.poi.append(pos[k: k + P])
         self.poi_axis.append(pos[k + P:])
         self.nodes.append(cab.node_positions(q).copy())
-        _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t, tensors=False)
-        m = self._n_mid
-        self.counted_tb.append(qty[self.quantity][:m].reshape(-1, 2))
-        self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))
-        self.poi_counted.append(qty[self.quantity][m:])
         if self.parts is not None:
             poses = self.parts.link_poses(state.q, state.t)
             self.poses.append(poses)
