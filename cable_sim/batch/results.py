@@ -65,6 +65,7 @@ def run_entries(m, jobs, records):
             "damage_rate_per_s": rec.get("damage_rate_per_s"),
             "run_time_s": meta["wall_time_s"],
             "error_life_rel": err.get("life_rel"),
+            "error_critical_life_rel": err.get("critical_life_rel"),
             "error_tip_position_norm_m": err.get("tip_position_norm_m"),
             "peak_strain": (rec.get("peak_strain") or {}).get("value"),
             "warnings": list(rec.get("warnings") or []),
@@ -96,7 +97,7 @@ def results_csv(entries, methods, keys, axes):
     head = (["name", "run_id"] + axes + keys + ["trajectory", "point", "critical_point"]
             + [f"life_{mth}" for mth in methods]
             + [f"damage_rate_{mth}_per_s" for mth in methods]
-            + ["run_time_s", "error_life_rel", "error_tip_position_norm_m", "peak_strain",
+            + ["run_time_s", "error_critical_life_rel", "error_life_rel", "error_tip_position_norm_m", "peak_strain",
                "status", "error", "warnings"])
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -110,7 +111,7 @@ def results_csv(entries, methods, keys, axes):
                    + [e["values"][k] for k in keys]
                    + [e["trajectory"], p, e["critical_point"]]
                    + [life.get(mth) for mth in methods] + [rate.get(mth) for mth in methods]
-                   + [e["run_time_s"], e["error_life_rel"], e["error_tip_position_norm_m"],
+                   + [e["run_time_s"], e["error_critical_life_rel"], e["error_life_rel"], e["error_tip_position_norm_m"],
                       e["peak_strain"], e["status"], e["error"], "; ".join(e["warnings"])])
             w.writerow([_cell(v) for v in row])
     return buf.getvalue()
@@ -149,6 +150,14 @@ def _fmt(v):
     return _cell(v)
 
 
+def _short(warning, peak_strain):
+    """A warning as the ranking's note: its head (the clause before the first colon); the
+    small-strain one as the strain it names."""
+    if warning.startswith("peak strain") and peak_strain is not None:
+        return f"strain {peak_strain:.3g}: beyond small strain"
+    return warning.split(":")[0]
+
+
 def format_ranking(res, limit=10):
     """Best and worst designs by the critical point's life (first method), as a table."""
     entries = {e["name"]: e for e in res["runs"]}
@@ -179,10 +188,9 @@ def format_ranking(res, limit=10):
             vals = [e["labels"].get(c) if c in res["axes"] else
                     e["trajectory"] if c == "trajectory" else e["values"][c] for c in cols]
             life = _num(e["critical_life_repeats"][method])
-            rel = e["error_life_rel"]
+            rel = e.get("error_critical_life_rel")
             est = "" if rel is None else percent(rel)
-            note = (f"strain {e['peak_strain']:.3g}: beyond small strain" if e["warnings"]
-                    and e["peak_strain"] is not None else "; ".join(e["warnings"]))
+            note = "; ".join(_short(w, e["peak_strain"]) for w in e["warnings"])
             rows.append([str(rank + 1), name] + [_fmt(v) for v in vals]
                         + [e["critical_point"], f"{life:.4g}", est, e["run_id"], note])
         if not any(r[-1] for r in rows):            # no run has a note: no column

@@ -72,8 +72,10 @@ def format_estimate(err):
     if err["method"] == "none":
         return "none (solver.error_estimate = none)"
     parts = []
+    if err.get("critical_life_rel") is not None:
+        parts.append(f"critical life {percent(err['critical_life_rel'])}")
     if err.get("life_rel") is not None:
-        parts.append(f"life at {err['life_point']} {percent(err['life_rel'])}")
+        parts.append(f"worst point {err['life_point']} {percent(err['life_rel'])}")
     rr = [(jn, v["drive"]) for jn, v in err.get("reactions_rel", {}).items() if "drive" in v]
     if rr:
         jn, v = max(rr, key=lambda x: x[1])

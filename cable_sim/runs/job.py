@@ -27,9 +27,9 @@ RELEVANT_LIFE_RATIO = 1e3
 def life_change(main, comp, factor):
     """The life's error estimate from a companion run: the worst relative change (times the
     Richardson ``factor``) over every point of both runs whose life is within
-    ``RELEVANT_LIFE_RATIO`` of the critical life, with that point's name; and the critical
-    point's own (when the companion has it: a coarser mesh has only some of the default
-    points, every other node)."""
+    ``RELEVANT_LIFE_RATIO`` of the critical life, with that point's name (``life_rel``); and
+    the critical life's own (``critical_life_rel``: the run's shortest life against the
+    companion's shortest, wherever each lies)."""
     m = main["methods"][0]
     lives = main["life_repeats"]
     crit = main["critical_point"]
@@ -47,9 +47,12 @@ def life_change(main, comp, factor):
         if rel > worst:
             worst, where = rel, name
     out = {"life_point": where, "life_method": m, "life_rel": worst, "critical_point": crit}
-    if crit in comp["life_repeats"]:
-        out["critical_life_rel"] = relative_difference(crit_life, comp["life_repeats"][crit][m],
-                                                       factor)
+    # The answer is the shortest life over the points, not one point's: near a peak of
+    # curvature the critical point moves with the mesh (paper scene, 16 elements: the worst
+    # point's own life 4 % from converged, the critical life 2 %).
+    comp_lives = [v[m] for v in comp["life_repeats"].values()]
+    if comp_lives:
+        out["critical_life_rel"] = relative_difference(crit_life, min(comp_lives), factor)
     return out
 
 

@@ -85,7 +85,8 @@ def _quantity(job, quantity):
         crit = s["critical_point"]
         m = job.life["methods"][0]
         life = s["life_repeats"][crit][m]
-        est = s["error_estimate"].get("life_rel", float("nan")) * life
+        err = s["error_estimate"]
+        est = err.get("critical_life_rel", err.get("life_rel", float("nan"))) * life
         return float(life), est
     # the largest |axial strain| at any point of interest over the run
     strains = [np.max(np.abs(v)) for k, v in job.columns.items() if k.startswith("axial_strain:")]

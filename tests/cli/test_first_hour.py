@@ -142,7 +142,8 @@ def test_error_estimate_reports_what_the_scene_is_about(inputs):
     e = json.loads(out)["error_estimate"]
     assert e["tip_held"] and "joint_1" in e["reactions_rel"]
     text = format_estimate(e)
-    assert "tip" not in text.split("(")[0] and "life at" in text and "drive torque" in text
+    assert "tip" not in text.split("(")[0] and "drive torque" in text
+    assert "critical life" in text and "worst point" in text
     rc, out, err = cli("run", "sw.toml", "--json", "--set", "solver.error_estimate=step_doubling")
     e = json.loads(out)["error_estimate"]
     assert not e["tip_held"] and "tip" in format_estimate(e)
@@ -224,11 +225,28 @@ def test_batch_ranking_shows_the_error_estimate(inputs):
     from cable_sim.batch.results import format_ranking
     entry = {"name": "a", "status": "ok", "labels": {}, "values": {}, "trajectory": None,
              "critical_point": "elem1_top", "critical_life_repeats": {"goodman": 1e6},
-             "error_life_rel": 0.08, "run_id": "abc", "warnings": [], "peak_strain": 0.01}
+             "error_critical_life_rel": 0.03, "error_life_rel": 0.08, "run_id": "abc", "warnings": [], "peak_strain": 0.01}
     res = {"runs": [entry], "ranked_by": "goodman", "ranking": ["a"], "keys": [], "axes": [],
            "grouped_keys": []}
     text = format_ranking(res)
-    assert "error est." in text and "~8 %" in text
+    # beside the critical life, its own estimate (not the worst point's)
+    assert "error est." in text and "~3 %" in text and "~8 %" not in text
+
+
+def test_batch_ranking_notes_name_each_warning():
+    """A taut span is not a large strain: each warning's note says what it is."""
+    from cable_sim.batch.results import format_ranking
+    base = {"status": "ok", "labels": {}, "values": {}, "trajectory": None,
+            "critical_point": "p", "critical_life_repeats": {"goodman": 1e6}, "run_id": "r"}
+    taut = dict(base, name="a", peak_strain=0.05, warnings=[
+        "span start-end is taut: end-to-end distance 1.000 of its length along the cable"])
+    big = dict(base, name="b", peak_strain=0.12, warnings=[
+        "peak strain 0.12 at p (t = 1 s) is beyond small strain (0.1): indicative"])
+    res = {"runs": [taut, big], "ranked_by": "goodman", "ranking": ["a", "b"], "keys": [],
+           "axes": [], "grouped_keys": []}
+    rows = {line.split()[1]: line for line in format_ranking(res).splitlines()[2:]}
+    assert rows["a"].rstrip().endswith("span start-end is taut") and "strain" not in rows["a"]
+    assert "strain 0.12: beyond small strain" in rows["b"]
 
 
 def test_progress_of_companions_and_calibration_in_plain_lines(inputs):

@@ -52,3 +52,19 @@ def test_warning_above_max_error_names_a_mesh_from_the_estimate():
     assert error_warnings(sc, {"life_rel": 0.04, "life_point": "x"}) == []
     assert "refine the mesh" in error_warnings(sc, {"life_rel": float("inf"),
                                                     "life_point": "x"})[0]
+
+
+def test_critical_life_estimate_follows_the_critical_point_across_meshes():
+    """The answer is the shortest life, wherever it lies: a run whose critical point ``b``
+    is one the companion lacks is compared with the companion's own shortest life (``a``),
+    while the worst change over the shared points names its point."""
+    from cable_sim.runs.job import life_change
+    main = {"methods": ["goodman"], "critical_point": "b",
+            "life_repeats": {"a": {"goodman": 1.10e6}, "b": {"goodman": 1.00e6},
+                             "c": {"goodman": 5e9}}}
+    comp = {"life_repeats": {"a": {"goodman": 0.94e6}, "c": {"goodman": 1e12}}}
+    out = life_change(main, comp, 1.0 / 3.0)
+    assert out["critical_point"] == "b"
+    assert out["critical_life_rel"] == pytest.approx(0.06 / 3)
+    # c changes 200x but lies beyond 1000x the critical life in both runs: not counted
+    assert out["life_point"] == "a" and out["life_rel"] == pytest.approx(0.16 / 1.10 / 3)
