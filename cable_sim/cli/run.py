@@ -18,7 +18,9 @@ def print_summary(summary):
     comp = err.get("companion_run_time_s")
     parts = f"the run {summary['solve_time_s']:.2f} s" + (
         f", error estimate {comp:.2f} s" if comp is not None else "")
-    print(f"run time         {summary['run_time_s']:.2f} s for the command ({parts}); "
+    written = (f"; the outputs written in {summary['write_time_s']:.2f} s more"
+               if "write_time_s" in summary else "")
+    print(f"run time         {summary['run_time_s']:.2f} s for the command ({parts}){written}; "
           f"{summary['simulated_time_s']:g} s simulated, {summary['steps']} steps, "
           f"{summary['newton_iterations']} Newton iterations")
     if "trajectory" in summary:
@@ -104,12 +106,20 @@ def _files(job):
     return result_files(job.summary, job.columns, history_units(job), job.frames)
 
 
+def _write(out, job):
+    """Write the run's files; their time goes to ``write_time_s`` (printed and in the JSON
+    on stdout: ``summary.json`` is written before it is known)."""
+    t0 = time.perf_counter()
+    out.commit(_files(job))
+    job.summary["write_time_s"] = time.perf_counter() - t0
+
+
 def cmd_run(args):
     """``cable-sim run``."""
     with OutputFolder(args.out) as out:
         job = _job(args, life=False)
         if args.out is not None:  # the files (and the damage history) only when written
-            out.commit(_files(job))
+            _write(out, job)
     if args.json:
         print(dumps(job.summary))
     else:
@@ -125,7 +135,7 @@ def cmd_life(args):
     with OutputFolder(args.out) as out:
         job = _job(args, life=True)
         if args.out is not None:  # the files (and the damage history) only when written
-            out.commit(_files(job))
+            _write(out, job)
     if args.rerun:
         from viz.convert import write_rrd_from_run
         if args.out:

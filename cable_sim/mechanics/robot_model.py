@@ -92,18 +92,28 @@ class RobotParts:
         return forward_many(self.robot, self.trajectory, t)
 
     def link_poses(self, q, t):
-        """World pose of every link frame, shape (L, 4, 4), in ``robot.order``.
+        """World pose of every link frame at a block of states (q (T, n), t (T,)), shape
+        (T, L, 4, 4), in ``robot.order``.
 
-        Prescribed links from the kinematics, rigid bodies from their coordinates ``q``.
+        Prescribed links from the kinematics (one batch when the trajectory samples many
+        times at once), rigid bodies from their coordinates ``q``.
         """
-        states = self.kin(t)
-        poses = np.tile(np.eye(4), (len(self.robot.order), 1, 1))
-        for i, name in enumerate(self.robot.order):
+        t = np.asarray(t, float)
+        T, order = len(t), self.robot.order
+        poses = np.tile(np.eye(4), (T, len(order), 1, 1))
+        many = self.kin_many(t) if hasattr(self.trajectory, "sample") else None
+        for i, name in enumerate(order):
             a = self.anchors[name]
-            if a.kind == "frame":
-                poses[i, :3, :3], poses[i, :3, 3] = states[name].R, states[name].p
-            else:
-                poses[i, :3, :3], poses[i, :3, 3] = a.rotation(q, t), a.position(q, t)
+            if a.kind == "frame" and many is not None:
+                poses[:, i, :3, :3], poses[:, i, :3, 3] = many[name].R, many[name].p
+                continue
+            for k in range(T):
+                if a.kind == "frame":
+                    st = self.kin(t[k])[name]
+                    poses[k, i, :3, :3], poses[k, i, :3, 3] = st.R, st.p
+                else:
+                    poses[k, i, :3, :3] = a.rotation(q[k], t[k])
+                    poses[k, i, :3, 3] = a.position(q[k], t[k])
         return poses
 
     def link_segments(self, q, t):

@@ -62,13 +62,15 @@ Version 2 adds (every version-1 key keeps its meaning):
     applies to its cable node, world frame.
 """
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from cable_sim.mechanics.constraints.dot import Anchor
-from cable_sim.mechanics.constraints.reactions import reaction
+from cable_sim.mechanics.constraints.reactions import reaction_from_forces
 from cable_sim.mechanics.strain import Point, PointEvaluator
+from cable_sim.runs.observers import StateBlock
 
 PER_ELEMENT = 8
 FRAMES_VERSION = 2
@@ -120,20 +122,23 @@ class FrameRecorder:
 
     def __call__(self, sim, state):
         if self._kept():
-            self._geometry(sim, state)
-            _, _, qty = self._fields.evaluate(state.q, state.lam, state.v, state.t,
-                                              tensors=False)
-            self._add_fields(qty)
+            one = StateBlock(np.array([state.t]), state.q[None], state.v[None],
+                             state.lam[None])
+            self._frames(sim, one)
 
     def observe(self, sim, block):
-        """A block of states at once: the fields of its frames in one batched evaluation
-        (with the block's constraint forces), the geometry frame by frame."""
+        """A block of states at once: the geometry and the fields of its frames in batched
+        evaluations (with the block's constraint forces)."""
         keep = np.array([self._kept() for _ in range(len(block.t))], bool)
-        if not keep.any():
-            return
-        frames = block if keep.all() else block.select(keep)
-        for state in frames.rows():
-            self._geometry(sim, state)
+        if keep.any():
+            self._frames(sim, block if keep.all() else block.select(keep))
+
+    def _frames(self, sim, frames):
+        if frames.fc is None:
+            fc = np.array([sim.model.constraint_forces(frames.q[k], frames.t[k], frames.lam[k])
+                           for k in range(len(frames.t))])
+            frames = StateBlock(frames.t, frames.q, frames.v, frames.lam, fc)
+        self._geometry(sim, frames)
         _, _, qty = self._fields.evaluate(frames.q, frames.lam, frames.v, frames.t,
                                           frames.fc, tensors=False)
         for k in range(len(frames.t)):
@@ -145,31 +150,33 @@ class FrameRecorder:
         self.strain_tb.append(qty["axial_strain"][:m].reshape(-1, 2))
         self.poi_counted.append(qty[self.quantity][m:])
 
-    def _geometry(self, sim, state):
+    def _geometry(self, sim, frames):
+        """Centre line, points, nodes, links and the attachments' loads of a block of frames
+        (``StateBlock`` with its constraint forces), world frame."""
         cab = sim.cable
-        q = state.q[: cab.n]
-        el = cab.element
-        X = el.element_vectors(q)
-        self.t.append(state.t)
-        k, P = len(self._e), len(self.points)
-        pos = el.positions_at(X, self._pos_e, self._pos_xi, self._pos_y, self._pos_z)
-        self.cable.append(pos[:k])
-        self.poi.append(pos[k: k + P])
-        self.poi_axis.append(pos[k + P:])
-        self.nodes.append(cab.node_positions(q).copy())
+        q, t = frames.q, frames.t
+        T, k, P = len(t), len(self._e), len(self.points)
+        X = self._fields.element_vectors(q)
+        pos = cab.element.positions_at(X, self._pos_e, self._pos_xi, self._pos_y, self._pos_z)
+        self.t.extend(np.asarray(t, float).tolist())
+        self.cable.extend(pos[:, :k])
+        self.poi.extend(pos[:, k: k + P])
+        self.poi_axis.extend(pos[:, k + P:])
+        self.nodes.extend(q[:, : cab.n].reshape(T, cab.n_nodes, -1, 3)[:, :, 0])
         if self.parts is not None:
-            poses = self.parts.link_poses(state.q, state.t)
-            self.poses.append(poses)
-            p = poses[:, :3, 3]
-            self.links.append(np.stack([p, p + np.einsum("lij,lj->li", poses[:, :3, :3], self._ends)], 1))
-        F, tau = [], []
-        for con, rows, node in self._attachments:
-            f, m = reaction(con, state.q, state.t, state.lam[rows], Anchor.of_node(sim.cable, node),
-                            state.q[node: node + 3])
-            F.append(f)
-            tau.append(m)
-        self.forces.append(np.reshape(F, (-1, 3)))
-        self.torques.append(np.reshape(tau, (-1, 3)))
+            poses = self.parts.link_poses(q, t)
+            self.poses.extend(poses)
+            p = poses[..., :3, 3]
+            ends = np.einsum("tlij,lj->tli", poses[..., :3, :3], self._ends)
+            self.links.extend(np.stack([p, p + ends], 2))
+        F, tau = np.zeros((T, 0, 3)), np.zeros((T, 0, 3))
+        for con, node in self._attachments:
+            _, sl = sim.model.force_slices[id(con)]
+            f, m = reaction_from_forces(con, q, frames.fc[:, sl], Anchor.of_node(cab, node),
+                                        q[:, node: node + 3])
+            F, tau = np.concatenate([F, f[:, None]], 1), np.concatenate([tau, m[:, None]], 1)
+        self.forces.extend(F)
+        self.torques.extend(tau)
 
     def event(self, t, text):
         """Record a warning or solver event for the replay's log."""
@@ -205,7 +212,7 @@ class FrameRecorder:
             section_shape=np.array(self.sim.cable.element.section.shape),
             section_size=np.array([2 * self.sim.cable.element.section.extent_y,
                                    2 * self.sim.cable.element.section.extent_z]),
-            reaction_names=np.array([c.name for c, _, _ in self._attachments], dtype=str),
+            reaction_names=np.array([c.name for c, _ in self._attachments], dtype=str),
             reaction_force=np.array(self.forces).reshape(n, -1, 3),
             reaction_torque=np.array(self.torques).reshape(n, -1, 3),
         )
@@ -225,7 +232,16 @@ class FrameRecorder:
             if critical_point is None and self.points and n:
                 critical_point = self.points[int(np.argmax(poi_damage[-1]))].name
         arrays["critical_point"] = np.array(critical_point or "")
-        np.savez_compressed(path, **arrays)
+        save_npz(path, arrays)
+
+
+def save_npz(path, arrays):
+    """An ``.npz`` (``np.load`` reads it) deflated at level 1: the paper scene's 4001 frames
+    in 0.9 s and 33.3 MB, where ``np.savez_compressed`` (level 6) takes 1.6 s for 32.7 MB."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for name, value in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
 
 
 def _centreline_layout(cab):
@@ -324,10 +340,6 @@ def _visual_arrays(scene, parts, ends):
 
 
 def _attachments(sim):
-    """``(constraint, its multiplier rows, node offset)`` of every cable-node attachment."""
-    out, r = [], 0
-    for c in sim.model.constraints:
-        if c.role.kind in ("clamp", "bracket"):
-            out.append((c, slice(r, r + c.m), int(c.role.node)))
-        r += c.m
-    return out
+    """``(constraint, node offset)`` of every cable-node attachment."""
+    return [(c, int(c.role.node)) for c in sim.model.constraints
+            if c.role.kind in ("clamp", "bracket")]

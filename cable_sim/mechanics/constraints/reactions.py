@@ -11,15 +11,6 @@ def _direction_offsets(anchor):
     return [anchor.offset + 3 * k for k in range(1, 4)]
 
 
-def reaction(con, q, t, lam_rows, anchor, point):
-    """Force and torque (about ``point``) that a constraint applies to one anchor, world frame.
-
-    From the generalized constraint forces ``-phi_q^T lam`` on the anchor's coordinates
-    (``reaction_from_forces``).
-    """
-    return reaction_from_forces(con, q, -(con.jac(q, t).T @ lam_rows), anchor, point)
-
-
 def reaction_from_forces(con, q, Fgen, anchor, point):
     """Force and torque (about ``point``) on one anchor from the constraint's generalized
     forces ``Fgen`` on its own coordinates (``con.cols`` order), world frame.

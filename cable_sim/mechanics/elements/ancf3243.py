@@ -384,11 +384,11 @@ class ANCF3243:
         return np.stack([t, w, np.cross(t, w)], axis=-1)
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
-        """World positions of material points, shape (n, 3)."""
+        """World positions of material points, shape (..., n, 3) for ``X`` (..., E, k, 3)."""
         element = np.asarray(element, int)
         xi = np.asarray(xi, float)
         y = np.broadcast_to(np.asarray(y, float), xi.shape)
         z = np.broadcast_to(np.asarray(z, float), xi.shape)
         N, _ = shape_functions(xi, y, z, self.lengths[element])
-        return np.einsum("ni,nia->na", N, X[element])
+        return np.einsum("ni,...nia->...na", N, X[..., element, :, :])
 

@@ -468,13 +468,13 @@ class ANCF3333:
         return strain
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
-        """World positions of material points, shape (n, 3)."""
+        """World positions of material points, shape (..., n, 3) for ``X`` (..., E, k, 3)."""
         element = np.atleast_1d(np.asarray(element, np.int64))
         xi, y, z = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
                                          for a in (xi, y, z)))
         element = np.broadcast_to(element, xi.shape)
         N, _ = shape_functions(xi, y, z, self.lengths[element])
-        return np.einsum("ni,nia->na", N, X[element])
+        return np.einsum("ni,...nia->...na", N, X[..., element, :, :])
 
     def section_frames_at(self, X, element, xi):
         """Orthonormal section frames on the centre line, shape (n, 3, 3), world frame.

@@ -487,14 +487,14 @@ class ANCFCable:
         return np.stack([t, e1, e2], axis=-1)
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
-        """World positions (n, 3) of material points ``r + y e1 + z e2`` (rigid section)."""
+        """World positions (..., n, 3) of points ``r + y e1 + z e2``; X (..., E, k, 3)."""
         element = np.asarray(element, np.int64).reshape(-1)
         xi = np.asarray(xi, float).reshape(-1)
         N, _, _ = hermite(xi, self.lengths[element])
-        r = np.einsum("ni,nia->na", N, X[element])
+        r = np.einsum("ni,...nia->...na", N, X[..., element, :, :])
         y = np.broadcast_to(np.asarray(y, float), xi.shape)
         z = np.broadcast_to(np.asarray(z, float), xi.shape)
         if not (np.any(y) or np.any(z)):
             return r
         F = self.section_frames_at(X, element, xi)
-        return r + y[:, None] * F[:, :, 1] + z[:, None] * F[:, :, 2]
+        return r + y[:, None] * F[..., 1] + z[:, None] * F[..., 2]

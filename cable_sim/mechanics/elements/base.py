@@ -109,7 +109,8 @@ class Element(Protocol):
         frame (axis 0 along the cable, 1 width, 2 height)."""
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0) -> np.ndarray:
-        """World positions (n, 3) of material points."""
+        """World positions (..., n, 3) of material points; ``X`` (..., E, k, 3) may carry
+        leading (state) dimensions."""
 
     def section_frames_at(self, X, element, xi) -> np.ndarray:
         """(n, 3, 3): columns the unit tangent, width and height directions, world."""
