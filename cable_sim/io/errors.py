@@ -8,4 +8,10 @@ class InputError(ValueError):
 
 
 class SolverError(RuntimeError):
-    """The solver cannot go on; the message names the cause, time and step size."""
+    """The solver cannot go on; the message names the cause, time and step size.
+
+    ``partial``: what a multi-step call had done before it failed, when it says (the
+    compiled loop's ``(last accepted state, block of its steps)``), else None.
+    """
+
+    partial = None

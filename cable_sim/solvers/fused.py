@@ -175,7 +175,8 @@ def advance(stepper, program, state, dt, n):
     """``n`` steps of ``dt`` from ``state``: the final state and the block of steps
     ``(t (n,), q (n, nq), v (n, nq), lam (n, m), fc (n, model.n_forces))`` (``fc``: the
     constraints' forces of every step).  A step the compiled Newton loop cannot
-    converge is taken by the Python stepper (which halves it if it must)."""
+    converge is taken by the Python stepper (which halves it if it must); when that fails
+    too, the ``SolverError`` carries the steps done (``partial``)."""
     from cable_sim.solvers import _stepping_kernels as _k   # numba: only a compiled run loads it
     from cable_sim.solvers.generalized_alpha import REFRESH_THETA, State
     st, md = stepper, stepper.model
@@ -219,7 +220,14 @@ def advance(stepper, program, state, dt, n):
             resume, it0, prev0, refreshed = True, it, prev, True
             continue
         # the step from the last accepted state failed: the Python stepper halves it
-        new = st.step(State(t, q, v, a, abar, lam), h)
+        last = State(t, q, v, a, abar, lam)
+        try:
+            new = st.step(last, h)
+            if not np.all(np.isfinite(new.q)):
+                raise SolverError(f"non-finite coordinates at t={new.t:.6g} s")
+        except SolverError as exc:  # the steps before it stand (a live run counts them)
+            exc.partial = (last, tuple(x[:done] for x in out))
+            raise
         t = new.t
         q, v, a, abar, lam = (new.q.copy(), new.v.copy(), new.a.copy(), new.abar.copy(),
                               new.lam.copy())
@@ -228,8 +236,6 @@ def advance(stepper, program, state, dt, n):
         done += 1
         stats[1] = max(stats[1], st.last_phi)
         resume, refreshed = False, False
-        if not np.all(np.isfinite(q)):
-            raise SolverError(f"non-finite coordinates at t={t:.6g} s")
     st.stats["newton_iterations"] += int(stats[0])
     st.last_phi = float(stats[1])
     return State(t, q, v, a, abar, lam), out

@@ -345,3 +345,33 @@ def test_a_massless_joint_the_samples_leave_out_is_held_as_offline(motion, tmp_p
         plain.feed(*f)
     assert sum(with_tool.health.rejected.values()) == 0
     np.testing.assert_allclose(_damage(with_tool), _damage(plain), rtol=1e-9, atol=1e-30)
+
+
+def test_a_solver_failure_counts_the_steps_before_it(motion, monkeypatch):
+    """A compiled batch that fails part-way (its SolverError carries the steps done) counts
+    those steps as operating time and damage, then restarts once; nothing already
+    simulated is lost."""
+    from cable_sim.solvers.errors import SolverError
+    scene, t, q, _ = motion
+    live = LiveSimulation(scene)
+    for f in _feeds(t[:100], q[:100]):
+        live.feed(*f)
+    compiled = simulation.advance
+    seen = {}
+
+    def fails_after_three(stepper, program, state, dt, n):
+        done, block = compiled(stepper, program, state, dt, min(n, 3))
+        seen["steps"] = len(block[0])
+        exc = SolverError(f"step halved to nothing at t = {done.t:.6g} s")
+        exc.partial = (done, block)
+        raise exc
+    steps, operating = live.health.steps, live.operating_time()
+    monkeypatch.setattr(simulation, "advance", fails_after_three)
+    live.feed(T0 + t[100], ["joint_1"], q[100])
+    monkeypatch.setattr(simulation, "advance", compiled)
+    assert live.health.restarts["solver_failure"] == 1 and "halved" in live.health.last_error
+    assert seen["steps"] == 3 and live.health.steps == steps + 3
+    assert live.operating_time() == pytest.approx(operating + 3 * live.dt)
+    for f in _feeds(t[101:200], q[101:200]):
+        live.feed(*f)
+    assert np.all(np.isfinite(_damage(live)))

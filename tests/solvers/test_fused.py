@@ -126,3 +126,30 @@ def test_compiled_trajectory_equals_the_python_one(interpolation, repeat):
     for x in np.linspace(-0.1, tr.duration + 0.5, 97):
         K.joint_positions(x, breaks, coef, tr.cycle_time, tr.repeat, tr.positions[-1], out)
         np.testing.assert_allclose(out, tr(x)[0], atol=1e-13)
+
+
+def test_a_failed_step_keeps_the_steps_before_it(monkeypatch):
+    """The compiled loop stops at a step it cannot converge and the Python stepper cannot
+    take either: the SolverError carries the steps done and the last accepted state, equal
+    to the same steps of a run that did not fail."""
+    from cable_sim.solvers.errors import SolverError
+    sc, sim, s0 = _start("swing, ancf_cable")
+    prog = program_for(sim.stepper)
+    dt = sc.solver.dt
+    _, ref = advance(sim.stepper, prog, s0, dt, 12)
+    real = K.run_steps
+
+    def five_then_fail(n, *args):  # the kernel gives up after five steps
+        code, k, t, it, prev = real(min(n, 5), *args)
+        return (K.FAILED if code == K.DONE else code), k, t, it, prev
+
+    def cannot(state, h):
+        raise SolverError(f"step halved to nothing at t = {state.t:.6g} s")
+    monkeypatch.setattr(K, "run_steps", five_then_fail)
+    monkeypatch.setattr(sim.stepper, "step", cannot)
+    with pytest.raises(SolverError, match="halved") as info:
+        advance(sim.stepper, prog, s0, dt, 12)
+    last, (T, Q, V, L, FC) = info.value.partial
+    assert len(T) == 5 and last.t == pytest.approx(T[-1])
+    np.testing.assert_allclose(Q, ref[1][:5], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(last.q, Q[-1], rtol=0, atol=0)

@@ -10,13 +10,15 @@ beyond ``STRAIN_GUARD``, is a diverged model: it and the states after it in the 
 not counted.
 """
 
+import math
+
 import numpy as np
 
 from cable_sim.fatigue.accumulator import DamageAccumulator
 from cable_sim.mechanics.strain import PointEvaluator
 from cable_sim.runs.life import make_curve, material, strain_recovery
 
-__all__ = ["STRAIN_GUARD", "StateCounter"]
+__all__ = ["STRAIN_GUARD", "StateCounter", "damage_report"]
 
 #: Largest |axial Green-Lagrange strain| a state may have (1 is a 73 % stretch): beyond it,
 #: or non-finite, the state is a diverged model, never damage.
@@ -79,3 +81,18 @@ class StateCounter:
             last = {"strain": axial[n - 1].copy(), "stress": qty["axial_stress"][n - 1].copy(),
                     "counted": counted[n - 1].copy()}
         return n, why, last
+
+
+def damage_report(dmg, operating_s, idle_s, method, point_names):
+    """Damage per method (P,), its rate per operating second, and the predicted and the
+    remaining life (s) of the critical point (the largest rate of ``method``)."""
+    T = operating_s
+    rate = {k: (v / T if T > 0 else np.zeros_like(v)) for k, v in dmg.items()}
+    j = int(np.argmax(rate[method])) if len(point_names) else 0
+    r = rate[method][j]
+    life = 1.0 / r if r > 0 else math.inf
+    remaining = max(0.0, 1.0 - dmg[method][j]) / r if r > 0 else math.inf
+    return {"damage": dmg, "damage_rate": rate, "method": method,
+            "critical_point": point_names[j], "predicted_life_s": life,
+            "remaining_life_s": remaining, "operating_time_s": T, "idle_time_s": idle_s,
+            "point_names": list(point_names)}

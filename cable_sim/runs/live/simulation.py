@@ -33,7 +33,7 @@ from cable_sim.runs.build import build, make_robot
 from cable_sim.runs.dresspack import holdable_joints
 from cable_sim.runs.life import scene_points
 from cable_sim.runs.live.clock import SampleClock
-from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter
+from cable_sim.runs.live.counting import STRAIN_GUARD, StateCounter, damage_report
 from cable_sim.runs.live.health import Health
 from cable_sim.runs.live.install import install
 from cable_sim.runs.live.joints import Rejected, joint_vector
@@ -353,12 +353,17 @@ class LiveSimulation:
             if self._program is not None:
                 # the steps in one compiled call through the spline's final segments
                 self._program.refresh_trajectory()
-                state, (T, Q, V, L, FC) = advance(self.sim.stepper, self._program,
-                                                  self.state, self.dt, n)
+                try:
+                    state, (T, Q, V, L, FC) = advance(self.sim.stepper, self._program,
+                                                      self.state, self.dt, n)
+                except SolverError as exc:  # the steps before the failure are counted
+                    if exc.partial is None:
+                        raise
+                    (state, (T, Q, V, L, FC)), failure = exc.partial, f"solver failure: {exc}"
                 fit = np.all(np.isfinite(Q), axis=1)
-                done = n if fit.all() else int(np.argmin(fit))
+                done = len(T) if fit.all() else int(np.argmin(fit))
                 states = list(zip(Q[:done], L[:done], V[:done], T[:done], FC[:done]))
-                if done < n:
+                if done < len(T):
                     failure = f"non-finite coordinates at t = {T[done]:.6g} s"
                 else:
                     self.state = state
@@ -447,18 +452,8 @@ class LiveSimulation:
     def report(self):
         """Damage, damage rate per operating second, predicted life and remaining life (s)
         of the critical point (first method), operating and idle time."""
-        dmg = self.damage()
-        T = self.operating_s
-        m = self.methods[0]
-        rate = {k: (v / T if T > 0 else np.zeros_like(v)) for k, v in dmg.items()}
-        j = int(np.argmax(rate[m])) if self.points else 0
-        r = rate[m][j]
-        life = 1.0 / r if r > 0 else math.inf
-        remaining = max(0.0, 1.0 - dmg[m][j]) / r if r > 0 else math.inf
-        return {"damage": dmg, "damage_rate": rate, "method": m,
-                "critical_point": self.point_names[j], "predicted_life_s": life,
-                "remaining_life_s": remaining, "operating_time_s": T,
-                "idle_time_s": self.idle_s, "point_names": list(self.point_names)}
+        return damage_report(self.damage(), self.operating_s, self.idle_s, self.methods[0],
+                             self.point_names)
 
     def snapshot(self):
         """The state shown now, for drawing (see ``cable_sim.runs.live.shape.snapshot``)."""
