@@ -13,6 +13,7 @@ import numpy as np
 
 from cable_sim.io.errors import InputError
 from cable_sim.mechanics.frames import FrameState, axis_angle, cross
+from cable_sim.mechanics.trajectory import Trajectory
 
 
 class RobotError(InputError):
@@ -283,17 +284,27 @@ class LinkFrame:
 
 
 class KinematicsCache:
-    """Forward kinematics at the last time asked (Newton asks many times per step)."""
+    """Forward kinematics at the ``SIZE`` times asked last: Newton asks many times a step,
+    and the observers of a block of states (``runs.simulate.BLOCK``, 256) ask at each of its
+    times, one recorder after another (the KR16 route: 11 forward passes a state before).
+    A trajectory that grows as samples arrive (the live one) keeps only the last time: its
+    motion near its end changes with the next sample."""
+
+    SIZE = 1024
 
     def __init__(self, robot, trajectory):
         self.robot, self.trajectory = robot, trajectory
-        self._t, self._states = None, None
+        self._done = {}
+        self._size = self.SIZE if isinstance(trajectory, Trajectory) else 1
 
     def __call__(self, t):
-        if t != self._t:
+        states = self._done.get(t)
+        if states is None:
             q, qd, qdd = self.trajectory(t)
             names = self.trajectory.names
-            self._states = self.robot.forward(dict(zip(names, q)), dict(zip(names, qd)),
-                                              dict(zip(names, qdd)))
-            self._t = t
-        return self._states
+            states = self.robot.forward(dict(zip(names, q)), dict(zip(names, qd)),
+                                        dict(zip(names, qdd)))
+            if len(self._done) >= self._size:  # dicts keep their order: drop the oldest
+                del self._done[next(iter(self._done))]
+            self._done[t] = states
+        return states

@@ -190,24 +190,23 @@ class ReactionRecorder:
         self._record(sim, q, t, sim.model.constraint_forces(q, t, lam), lam, state.v)
 
     def observe(self, sim, block):
-        """A block of states at once (the compiled loop's constraint forces, the robot's
-        kinematics and inverse dynamics at all its times in a few batched products); a
-        routed scene's clips, guides and springs state by state."""
-        pr = self.parts
-        batched = (block.fc is not None and sim.route is None
-                   and (pr is None or hasattr(pr.trajectory, "sample")))
-        if not batched:  # state by state, with the constraints' forces the block has
-            for k, st in enumerate(block.rows()):
-                fc = (block.fc[k] if block.fc is not None
-                      else sim.model.constraint_forces(st.q, st.t, st.lam))
-                self._record(sim, st.q, st.t, fc, st.lam, st.v)
+        """A block of states at once (the constraints' forces of the compiled loop, or of
+        each state; the robot's kinematics and inverse dynamics at all its times in a few
+        batched products; a routed scene's clips, guides and springs state by state)."""
+        fc = block.fc
+        if fc is None:
+            fc = np.array([sim.model.constraint_forces(st.q, st.t, st.lam)
+                           for st in block.rows()]).reshape(len(block.t), -1)
+        if self.parts is None or hasattr(self.parts.trajectory, "sample"):
+            self._record(sim, block.q, block.t, fc, block.lam, block.v)
             return
-        self._record(sim, block.q, block.t, block.fc, block.lam, block.v)
+        for k, st in enumerate(block.rows()):  # a live trajectory: one time at a time
+            self._record(sim, st.q, st.t, fc[k], st.lam, st.v)
 
     def _record(self, sim, q, t, fc, lam, v):
-        """Peaks and components of one state (q (n,), t float) or, without clips, guides
-        and springs, a block (q (T, n), t (T,)); ``fc`` the constraints' forces
-        (``Model.constraint_forces``), ``lam`` their multipliers."""
+        """Peaks and components of one state (q (n,), t float) or a block (q (T, n), t
+        (T,)); ``fc`` the constraints' forces (``Model.constraint_forces``), ``lam`` their
+        multipliers."""
         md = sim.model
         self.t.extend(np.atleast_1d(t).tolist())
         link_loads = {}
@@ -231,9 +230,9 @@ class ReactionRecorder:
                 self._peak(c.name, F, tau, R=self._frame(role.link, q, t))
                 load_link(role.link, F, tau, here)
             elif role.kind in ("clip", "guide"):
-                F, tau = c.reaction(q, t, lam[rows])
-                self._peak(c.name, F, tau, R=c.hold_rotation(q, t))
-                load_link(role.link, F, tau, c.anchor_point(q, t))
+                F, tau = _each(c.reaction, q, t, lam[..., rows])
+                self._peak(c.name, F, tau, R=_each(c.hold_rotation, q, t))
+                load_link(role.link, F, tau, _each(c.anchor_point, q, t))
             elif role.kind == "joint":
                 child = role.child
                 T = np.broadcast_to(t, q.shape[:-1])
@@ -247,8 +246,8 @@ class ReactionRecorder:
                            R=R)
         for sp in self.springs:
             if sp.link:
-                F, here = sp.link_load(q, v, t)
-                load_link(sp.link, F, np.zeros(3), here)
+                F, here = _each(lambda q1, t1, v1, sp=sp: sp.link_load(q1, v1, t1), q, t, v)
+                load_link(sp.link, F, np.zeros_like(F), here)
         pr = self.parts
         if pr is not None:
             if any(pr.prescribed[n] for n in pr.robot.order if pr.robot.links[n].parent):
@@ -274,6 +273,17 @@ class ReactionRecorder:
             for k, col in zip(COMPONENTS, A.T):
                 out[f"reaction:{name}:{k.split('_')[0]}"] = col
         return out
+
+
+def _each(fn, q, t, *more):
+    """``fn(q, t, *more)`` of one state, or of each state of a block (q (T, n), t (T,),
+    ``more`` (T, ...)) stacked: the holds whose reactions take one state at a time."""
+    if np.ndim(q) == 1:
+        return fn(q, t, *more)
+    out = [fn(q[k], t[k], *(m[k] for m in more)) for k in range(len(q))]
+    if isinstance(out[0], tuple):
+        return tuple(np.array(x) for x in zip(*out))
+    return np.array(out)
 
 
 #: Reaction components in the joint frame, with units (summary keys ``peak_<component>``).
