@@ -87,6 +87,29 @@ def stress_from_strain(eps, material):
     return lam * tr[..., None, None] * np.eye(3) + 2 * mu * eps
 
 
+#: Elements whose points are in a beam's stress state (``beam_stress``).
+BEAM_STRESS = {"ancf3333"}
+
+
+def beam_stress(eps, material):
+    """A beam fibre's stress (..., 3, 3) from its strain tensor: ``S_11 = E eps_11`` and the
+    transverse shears ``S_1j = 2 G eps_1j``, the section free of normal and in-plane stress.
+
+    For ``ancf3333``, whose section fields are linear: a bent fibre's section cannot contract
+    by ``-nu kappa z`` there, so Lame's ``S_11 = (lambda + 2 mu) eps_11 + lambda (eps_22 +
+    eps_33)`` would be Poisson-locked (``(1 - nu) / ((1 + nu)(1 - 2 nu))`` times the fibre's
+    ``E kappa z``: 1.41 at nu = 0.316, measured on the KR16 bracket against its torque) and
+    would carry the section's own stretch (``lambda (eps_22 + eps_33)``, 6e4 Pa there, mesh
+    dependent), where the element's energy (NGG's enhanced continuum ``D0 + Dv``) gives the
+    bending moment ``E I kappa`` and a uniaxial fibre.
+    """
+    S = np.zeros_like(eps)
+    S[..., 0, 0] = material.youngs_modulus * eps[..., 0, 0]
+    S[..., 0, 1:] = 2.0 * material.shear_modulus * eps[..., 0, 1:]
+    S[..., 1:, 0] = S[..., 0, 1:]
+    return S
+
+
 def counted_quantities(eps, S, uniaxial=False):
     """All counted quantities from strain and stress tensors (..., 3, 3): name -> (...).
 
@@ -105,6 +128,13 @@ def counted_quantities(eps, S, uniaxial=False):
     return {"abs_max_principal": absmax, "max_principal": p[..., 2],
             "signed_von_mises": np.where(absmax < 0, -vm, vm),
             "axial_stress": S[..., 0, 0], "axial_strain": eps[..., 0, 0]}
+
+
+#: Element kind -> (the node's vectors whose support reaction gives a held end's strain,
+#: those a constraint must hold to be a support): the tangent of the cable element; the
+#: position and section of ancf3333 (its force and torque; a pinned end is no support).
+SUPPORT_VECTORS = {"ancf_cable": (("r_x",), ("r_x",)),
+                   "ancf3333": (("r", "r_y", "r_z"), ("r_y", "r_z"))}
 
 
 class PointEvaluator:
@@ -149,14 +179,17 @@ class PointEvaluator:
                 [self.points[i].y for i in idx], [self.points[i].z for i in idx])
 
     def _find_supports(self, model):
-        """Points at a chain end whose ``r_x`` a constraint holds: (point index, end, indices
-        (k, 3) of that r_x in ``Model.constraint_forces`` for each of the k constraints
-        acting on it).  Their strain comes from the support's reaction
-        (``element.end_strain_from_reaction``)."""
+        """Points at a chain end whose direction a constraint holds: (point index, end,
+        indices (k, 3 v) in ``Model.constraint_forces`` of the node's ``SUPPORT_VECTORS`` for
+        each of the k constraints acting on it; ``model.n_forces``, a zero, where one does
+        not act on a vector).  Their strain comes from the support's reaction
+        (``element.end_strain_operator``)."""
         cab, el = self.cable, self.cable.element
-        if not hasattr(el, "end_strain_from_reaction") or not cab.has_vector("r_x"):
+        vectors, held = SUPPORT_VECTORS.get(el.kind, ((), ()))
+        if not vectors:
             return []
         self._model = model
+        model.force_slices   # sets model.n_forces
         out = []
         for i, p in enumerate(self.points):
             chain = int(cab.element_chain[p.element])
@@ -165,13 +198,20 @@ class PointEvaluator:
             at_end = (p.xi == 0.0 and node == first) or (p.xi == 1.0 and node == first + count - 1)
             if not at_end:
                 continue
-            rx = cab.vector_offset(cab.coords_per_node * node, "r_x") + np.arange(3)
+            base = cab.coords_per_node * node
+            cols = [cab.vector_offset(base, v) + k for v in vectors for k in range(3)]
+            need = [cab.vector_offset(base, v) + k for v in held for k in range(3)]
             acting = []
             for c in model.constraints:
+                # a support of this node (a clamp, bracket or clip there: not a clip elsewhere
+                # on the element, nor a junction), holding the direction
+                if getattr(c, "role", None) is None or c.role.node != base:
+                    continue
                 pos = {int(col): j for j, col in enumerate(c.cols)}
-                if all(int(k) in pos for k in rx):
+                if all(int(k) in pos for k in need):
                     start = model.force_slices[id(c)][1].start
-                    acting.append([start + pos[int(k)] for k in rx])
+                    acting.append([start + pos[int(k)] if int(k) in pos else model.n_forces
+                                   for k in cols])
             if acting:
                 out.append((i, 0 if p.xi == 0.0 else 1, np.array(acting, np.int64)))
         return out
@@ -235,8 +275,9 @@ class PointEvaluator:
             V = None if v is None else self.element_vectors(v)
             if fc is None:
                 fc = self._constraint_forces(np.asarray(q), np.asarray(lam), t)
-            R = np.stack([np.asarray(fc)[..., idx].sum(axis=-2) for _, _, idx in self._supports],
-                         axis=-2)
+            fc = np.asarray(fc)   # a zero after the forces: where a support skips a vector
+            fc = np.concatenate([fc, np.zeros(fc.shape[:-1] + (1,))], axis=-1)
+            R = np.stack([fc[..., idx].sum(axis=-2) for _, _, idx in self._supports], axis=-2)
             end = self._end_strain(X, R, V)
             if self._fibre:
                 eps[..., self._support_index] = end[..., 0, 0]
@@ -258,7 +299,7 @@ class PointEvaluator:
             # stress, so it contracts by -nu eps and carries S_11 = E eps_11 alone
             eps = eps.copy()
             eps[..., 1, 1] = eps[..., 2, 2] = -el.material.poisson * eps[..., 0, 0]
-        S = stress_from_strain(eps, el.material)
+        S = (beam_stress if el.kind in BEAM_STRESS else stress_from_strain)(eps, el.material)
         if not self._fibre:
             qty = counted_quantities(eps, S, uniaxial=not el.torsion)
         return eps, S, qty

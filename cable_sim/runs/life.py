@@ -48,7 +48,7 @@ def scene_points(scene):
 
 
 #: ``cable.strain_recovery = "auto"``: each element kind's best recovery (README, Method)
-AUTO_RECOVERY = {"ancf3243": "midpoint", "ancf_cable": "reaction", "ancf3333": False}
+AUTO_RECOVERY = {"ancf3243": "midpoint", "ancf_cable": "reaction", "ancf3333": "reaction"}
 
 
 def strain_recovery(scene):

@@ -81,7 +81,7 @@ class CableSpec:
     strain_recovery: str = key("str", "auto", "strain at the points: pointwise from the "
                                "element, recovered from element mid-points, or at a held "
                                "cable end from the support's reaction (auto: midpoint for "
-                               "ancf3243, reaction for ancf_cable, pointwise for ancf3333)",
+                               "ancf3243, reaction for ancf_cable and ancf3333)",
                                ("auto", "pointwise", "midpoint", "reaction"))
     curvature: float = key("float", 0.0, "reference (stress-free) curvature, 1/m: an arc from "
                            "origin starting along axis, bending towards axis x width",

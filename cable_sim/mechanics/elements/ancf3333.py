@@ -112,6 +112,7 @@ from cable_sim.mechanics.elements._ancf3333_terms import (
     integration_terms,
     shape_functions,
 )
+from cable_sim.mechanics.elements._ancf3333_ends import end_strain_operator
 from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
 
@@ -306,16 +307,13 @@ class ANCF3333:
         if V is None or self.damping == 0.0:
             return S, None
         Adot = V @ np.swapaxes(X, 1, 2)
-        Adot = Adot + np.swapaxes(Adot, 1, 2)
-        Sd = self.damping * (self._C @ Adot.reshape(ne, 81, 1)).reshape(ne, NV, NV)
-        return S, Sd
+        Adot = (Adot + np.swapaxes(Adot, 1, 2)).reshape(ne, 81, 1)
+        return S, self.damping * (self._C @ Adot).reshape(ne, NV, NV)
 
     def forces(self, X, V=None):
         """Internal elastic plus damping force, shape (ne, 9, 3) (opposes deformation)."""
         S, Sd = self.stress_resultant(X, V)
-        if Sd is not None:
-            S = S + Sd
-        return 2.0 * S @ _shifted(X)
+        return 2.0 * (S if Sd is None else S + Sd) @ _shifted(X)
 
     def jacobians(self, X, V=None):
         """Internal force and its derivatives with respect to coordinates and velocities.
@@ -426,17 +424,14 @@ class ANCF3333:
         Returns
         -------
         eps : ndarray, shape (n, 3, 3)
-            Full 3-D tensor: axis 0 along the reference tangent, 1 the width (y), 2 the
-            height (z) direction of the point's reference frame (QR of J0); the assumed
-            components in the frames of the Gauss points (identical for a straight
-            reference).
+            Axis 0 along the reference tangent, 1 the width (y), 2 the height (z) of the
+            point's reference frame (QR of J0; the assumed components: the Gauss points').
         """
         return self.strain_operator(element, xi, y, z, assumed=assumed)(X)
 
     def strain_operator(self, element, xi, y, z, assumed=True):
         """Callable ``X (..., ne, 9, 3) -> eps (..., n, 3, 3)`` equal to ``strain_at`` (leading
-        dims, e.g. time, broadcast), with the
-        gradients ``G`` at the points (and at their fibres' Gauss points) precomputed."""
+        dims broadcast), the gradients at the points and their fibres' Gauss points kept."""
         element = np.atleast_1d(np.asarray(element, np.int64))
         xi, y, z = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
                                          for a in (xi, y, z)))
@@ -466,6 +461,11 @@ class ANCF3333:
             return np.where(mask, lin, eps[..., 0, :, :, :])
 
         return strain
+
+    def end_strain_operator(self, element, end, y, z):
+        """``(X, R, V) -> eps`` at held chain ends from the support's reaction ``R`` on the
+        node's ``(r, r_y, r_z)`` (``_ancf3333_ends``)."""
+        return end_strain_operator(self, element, end, y, z)
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
         """World positions of material points, shape (n, 3)."""
