@@ -345,7 +345,12 @@ def build_contact(scene, cable, parts, robot):
         for k, sh in held:
             out |= (chain == k) & (np.abs(s - sh) < HOLD_CLEARANCE * 2 * radius)
         return out
+    # points by length, not by element: the patch where the cable rests on a link is a few
+    # radii long, and 3 points per 0.1 m element moved the KR16 bracket's axial force 9 N
+    # (of 53 N pressing on the wrist) against 32 elements'
+    points = max(ct.points, int(np.ceil(cable.element.lengths.max() / (ct.spacing or radius)
+                                        - 1e-9)))
     fe = PenaltyContact(cable, ElementMaps(cable), shapes, radius, ct.stiffness, ct.damping,
-                        ct.friction, ct.slip_velocity, ct.points, scene.solver.kernels,
+                        ct.friction, ct.slip_velocity, points, scene.solver.kernels,
                         exclude=near_holds if held else None)
     return fe, notices

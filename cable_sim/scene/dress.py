@@ -111,9 +111,13 @@ class ContactSpec:
     slip_velocity: float = key("float", 1e-3, "friction regularisation: the sliding speed "
                                "at which friction reaches 71 % of mu N, m/s",
                                positive=True, high=10.0)
-    points: int = key("int", 4, "contact points per element (none within 3 thicknesses of a "
-                      "fixed or swivel clip along the cable: the clip holds it there)",
-                      low=1, high=64)
+    points: int = key("int", 4, "contact points per element, at least (none within 3 "
+                      "thicknesses of a fixed or swivel clip along the cable: the clip holds "
+                      "it there)", low=1, high=64)
+    spacing: float = key("float", 0.0, "largest distance between contact points along the "
+                         "cable, m: elements longer than points x spacing get more points, so "
+                         "a coarse mesh resolves a contact patch as a fine one (0: the "
+                         "cable's radius)", low=0.0, high=10.0)
     tolerance: float = key("float", 0.0, "penetration that is warned about, m (0: a tenth "
                            "of the cable's thickness)", low=0.0, high=1.0)
 

@@ -100,8 +100,26 @@ def test_cable_over_a_cylinder_presses_it_with_the_end_tensions():
     assert gap.max() < 0.1 * 2 * r
     x, _ = fe.points(st.q, None)
     top = (x[:, 2] > 0.05) & (np.abs(x[:, 0]) > 0.02) & (np.abs(x[:, 0]) < 0.07)  # off pin, ends
-    per_length = np.linalg.norm(f[top], axis=1) / (1.0 / 40 / 4)
+    share = fe.k[top] / k                       # the length each point stands for
+    assert share == pytest.approx(1.0 / 40 / 5)  # 25 mm elements, points 5 mm apart (radius)
+    per_length = np.linalg.norm(f[top], axis=1) / share
     assert np.median(per_length) == pytest.approx(T / (R + r), rel=0.05)   # measured -4 %
+
+
+@pytest.mark.parametrize("elements, spacing, points", [(8, 0.0, 25), (8, 0.05, 4), (40, 0.0, 5),
+                                                       (40, 0.02, 4)])
+def test_contact_points_are_spaced_along_the_cable_not_per_element(elements, spacing, points):
+    """Reference: the rule ``max(contact.points, ceil(l_e / spacing))`` (spacing 0: the
+    radius, 5 mm): a 1 m cable on 8 or 40 elements is sampled as finely, so the patch where
+    it rests on a link is resolved on a coarse mesh as on a fine one (3 points per 0.105 m
+    element moved the KR16 bracket's axial force 9 N against 32 elements)."""
+    sc = routed([{"name": "top", "s": 0.5, "mode": "pinned", "position": [0.0, 0.0, 0.2]}],
+                length=1.0, elements=elements,
+                contact={"enabled": True, "stiffness": 1e6, "points": 4, "spacing": spacing},
+                shapes=[CYL])
+    fe = build(sc).contact
+    assert len(fe.element) == elements * points
+    assert fe.k == pytest.approx(1e6 / elements / points)
 
 
 def test_energy_is_conserved_in_a_drop_onto_a_cylinder():
