@@ -190,6 +190,15 @@ class Cable:
         return float(self.element.strain_energy(self.element.element_vectors(q)).sum())
 
     # --- geometry -----------------------------------------------------------------------
+    def element_vectors(self, q):
+        """Element nodal vectors (..., ne, k, 3) of coordinates q (..., n) or more (a block
+        of states at once: one gather, what ``element.element_vectors`` gives state by
+        state)."""
+        el = self.element
+        k = el.element_dofs.shape[1] // 3
+        q = np.asarray(q, float)[..., : self.n]
+        return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
+
     def node_positions(self, q):
         """Node positions, shape (n_nodes, 3), world frame, m."""
         return q[: self.n].reshape(self.n_nodes, -1, 3)[:, 0]

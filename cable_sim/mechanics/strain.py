@@ -210,10 +210,7 @@ class PointEvaluator:
 
     def element_vectors(self, q):
         """Element nodal vectors (..., ne, k, 3) of coordinates q (..., n)."""
-        el = self.cable.element
-        k = el.element_dofs.shape[1] // 3
-        q = np.asarray(q)[..., : self.cable.n]
-        return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
+        return self.cable.element_vectors(q)
 
     def evaluate(self, q, lam=None, v=None, t=0.0, fc=None, tensors=True):
         """Strain tensors (..., P, 3, 3), stresses and quantities at coordinates q (n,) or a

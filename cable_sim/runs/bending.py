@@ -44,17 +44,17 @@ class BendingRecorder:
         self.s, self.chain = s, chain
         self.torsion_known = bool(el.torsion)
         self.t, self.kappa, self.tau = [], [], []
+        # the frames at xi - DXI, xi + DXI and xi in one evaluation (a third of the calls)
+        self._e3 = np.concatenate([self.e] * 3)
+        self._xi3 = np.concatenate([self.lo, self.hi, xi])
 
     def evaluate(self, q):
         """Curvature (S,) 1/m and torsion (S,) rad/m at coordinates q (n,); for a block of
         states q (T, n): (T, S) each."""
-        el, n = self.cable.element, self.cable.n
-        q = np.asarray(q, float)
-        X = (el.element_vectors(q[:n]) if q.ndim == 1 else
-             np.stack([el.element_vectors(row[:n]) for row in q]))
-        Fm = el.section_frames_at(X, self.e, self.lo)
-        Fp = el.section_frames_at(X, self.e, self.hi)
-        F = el.section_frames_at(X, self.e, self.xi)
+        S = len(self.e)
+        F3 = self.cable.element.section_frames_at(self.cable.element_vectors(q), self._e3,
+                                                  self._xi3)
+        Fm, Fp, F = F3[..., :S, :, :], F3[..., S: 2 * S, :, :], F3[..., 2 * S:, :, :]
         dF = (Fp - Fm) / self.ds[:, None, None]
         W = dF @ np.swapaxes(F, -1, -2)
         W = 0.5 * (W - np.swapaxes(W, -1, -2))

@@ -143,8 +143,11 @@ def minimal_rotation(t_from, t_to, v, axis=None):
         out = v - (_dot(t_to, v) / den)[..., None] * (t_from + t_to)
     if axis is None:
         return out
+    turned = ~(den > 1e-14)
+    if not turned.any():   # the usual case: no tangent reversed, no half turn to compute
+        return out
     half_turn = 2.0 * _dot(axis, v)[..., None] * axis - v
-    return np.where((den > 1e-14)[..., None], out, half_turn)
+    return np.where(turned[..., None], half_turn, out)
 
 
 # --- per-point strain measures and their derivatives --------------------------------------
