@@ -23,6 +23,12 @@ def add_scene_args(p):
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
 
 
+def add_life_args(p):
+    """The arguments of ``cable-sim life``: a scene command's, and a Rerun recording."""
+    add_scene_args(p)
+    p.add_argument("--rerun", metavar="RRD", help="also write a Rerun recording")
+
+
 def bag_samples(path, topic):
     """Joint samples (t, names, positions, velocities, source) of a bag's topic (the ROS
     node's bag reader).  Whatever the reader raises on a missing, damaged or truncated bag

@@ -145,6 +145,19 @@ class RotatingFrame:
         self._pose_t, self._pose = t, (self.pivot + Rz @ self._arm, Rz @ self.R0)
         return self._pose
 
+    def angular_many(self, t):
+        """Rotation (T, 3, 3) and angular velocity (T, 3) at the times ``t`` (T,), world
+        frame: the profile time by time, Rodrigues' formula batched."""
+        th, dth = np.array([self.profile(float(x))[:2] for x in np.asarray(t)]).reshape(-1, 2).T
+        x, y, z = self.axis
+        c, s = np.cos(th), np.sin(th)
+        C = 1.0 - c
+        Rz = np.stack([c + x * x * C, x * y * C - z * s, x * z * C + y * s,
+                       y * x * C + z * s, c + y * y * C, y * z * C - x * s,
+                       z * x * C - y * s, z * y * C + x * s, c + z * z * C],
+                      axis=-1).reshape(-1, 3, 3)
+        return Rz @ self.R0, dth[:, None] * self.axis
+
     def _state(self, t):
         th, dth, ddth = self.profile(t)
         Rz = axis_angle(self.axis, th)

@@ -25,7 +25,6 @@ from cable_sim.mechanics.robot import Link, Robot, RobotError
 from cable_sim.mechanics.robot_model import RobotParts
 from cable_sim.mechanics.trajectory import (Trajectory, TrajectoryError, resolve_interpolation,
                                             validate_samples)
-from cable_sim.mechanics.urdf import load_urdf
 from cable_sim.runs.dresspack import (FrozenTime, aligned_chains, build_contact, build_route,
                                       clip_targets, held_joints, hold_notice, needs_twist)
 from cable_sim.runs.kernel_choice import choose_kernels
@@ -104,6 +103,7 @@ def make_robot(scene):
     src = scene.path
     base = scene.robot.base_origin
     if scene.robot.urdf:
+        from cable_sim.mechanics.urdf import load_urdf   # xml.etree: 10 ms, URDF scenes only
         return load_urdf(scene.robot.urdf, base)   # its errors name the URDF file
     if not scene.links:
         return None

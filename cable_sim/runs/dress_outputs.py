@@ -1,11 +1,9 @@
 """A job's dress-pack outputs: the observers (bending, spans, route) and what they add to
 the summary (``bending``, ``mounting``, ``springs``, ``guides``) and its warnings."""
 
-from cable_sim.mechanics.routing import ElementMaps
 from cable_sim.runs.bending import BendingRecorder, SpanRecorder
 from cable_sim.runs.checks import (bend_warnings, min_bend_radius, robot_warnings,
                                    spring_warnings, taut_warnings, thickness)
-from cable_sim.runs.route_recorder import ContactRecorder, RouteRecorder
 
 
 def holds_by_chain(scene):
@@ -44,12 +42,15 @@ def dress_observers(scene, sim, points, rec):
     obs.append(rec["bending"])
     holds = holds_by_chain(scene)
     if holds:
+        from cable_sim.mechanics.routing import ElementMaps   # routed and held scenes only
         rec["spans"] = SpanRecorder(sim.cable, ElementMaps(sim.cable), holds)
         obs.append(rec["spans"])
     if sim.route is not None:
+        from cable_sim.runs.route_recorder import RouteRecorder
         rec["route"] = RouteRecorder(sim)
         obs.append(rec["route"])
     if sim.contact is not None:
+        from cable_sim.runs.route_recorder import ContactRecorder
         tol = scene.contact.tolerance or 0.1 * thickness(scene)
         rec["contact"] = ContactRecorder(sim, tol)
         obs.append(rec["contact"])

@@ -10,7 +10,6 @@ import numpy as np
 from cable_sim.mechanics.trajectory import describe
 from cable_sim.io.text import percent
 from cable_sim.runs.estimate import order, run
-from cable_sim.runs.frames import FrameRecorder
 from cable_sim.runs.life import damage_columns, life_of, scene_points, strain_recovery
 from cable_sim.runs.observers import History, PointRecorder, ReactionRecorder
 from cable_sim.runs.simulate import run_duration
@@ -121,7 +120,7 @@ class JobResult:
     summary: dict
     columns: Mapping
     life: dict = None
-    frames: FrameRecorder = None
+    frames: object = None           # runs.frames.FrameRecorder
     sim: object = None
     #: the counted window (start, end) of the life, s
     window: tuple = None
@@ -197,6 +196,7 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
             rec["reactions"] = obs[-1]
         obs += dress_observers(scene, sim, points, rec)
         if frames:
+            from cable_sim.runs.frames import FrameRecorder   # only for written outputs
             n_out = max(1, int(run_duration(scene, sim) / scene.solver.dt
                                / scene.solver.output_every))
             obs.append(FrameRecorder(sim, points, scene.fatigue.quantity,

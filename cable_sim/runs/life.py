@@ -16,9 +16,7 @@ Damage per repeat (Palmgren-Miner) gives the life in repeats ``1 / D`` and the d
 
 import numpy as np
 
-from cable_sim.fatigue.assessment import cumulative_damage, life_table
 from cable_sim.fatigue.methods import material_parameters
-from cable_sim.fatigue.sn import BasquinCurve, StrainLifeCurve
 from cable_sim.mechanics.strain import Point, default_points, locate
 from cable_sim.scene import SceneError
 
@@ -62,6 +60,9 @@ def strain_recovery(scene):
 
 def make_curve(fat):
     """The life curve of a ``[fatigue]`` spec (validated at load)."""
+    # the counting modules (and their compiled kernels) only where a life is counted: a
+    # run without one (cable-sim run) never imports them
+    from cable_sim.fatigue.sn import BasquinCurve, StrainLifeCurve
     if fat.curve == "basquin":
         kw = {}
         if fat.Sd > 0:
@@ -79,6 +80,7 @@ def material(fat):
 
 def life_of(scene, sim, recorder):
     """The life table of a run from its point recorder (every step of the run)."""
+    from cable_sim.fatigue.assessment import life_table
     traj = sim.trajectory
     repeating = traj is not None and traj.repeat > 1
     fat = scene.fatigue
@@ -106,6 +108,7 @@ def life_of(scene, sim, recorder):
 
 def damage_columns(scene, recorder):
     """``damage:<point>`` history columns: Miner damage since the start (first method)."""
+    from cable_sim.fatigue.assessment import cumulative_damage
     fat = scene.fatigue
     dmg = cumulative_damage(recorder.series(fat.quantity), make_curve(fat), fat.methods[0],
                             material(fat), stress_factor=fat.stress_factor,

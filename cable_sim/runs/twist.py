@@ -55,7 +55,7 @@ def twist_angles(sim, duration, samples=SAMPLES):
         off = cab.vector_offset(cab.coords_per_node * node, "r_x")
         tan = q0[off: off + 3] / np.linalg.norm(q0[off: off + 3])
         local = frame.state(0.0).R.T @ tan
-        if hasattr(frame, "angular_many"):  # a robot link: one batched kinematics
+        if hasattr(frame, "angular_many"):  # a robot link or a rotating clamp: batched
             R, w = frame.angular_many(t)
             rate = np.einsum("ti,ti->t", w, R @ local)
         else:
