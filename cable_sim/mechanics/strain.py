@@ -132,9 +132,10 @@ class PointEvaluator:
                 raise ValueError(f"point {p.name}: xi must be in [0, 1] and (y, z) inside "
                                  "the section")
         samples = self._samples(recovery == "midpoint" or recovery is True)
-        # a beam-theory element's fibre strain alone (no tensors of zeros per point)
-        self._fibre = not el.torsion and hasattr(el, "fibre_strain_operator")
-        make = el.fibre_strain_operator if self._fibre else el.strain_operator
+        #: True when the points' strain is a beam element's fibre strain eps_11 alone (the
+        #: tensor then is diag(eps_11, -nu eps_11, -nu eps_11))
+        self.fibre = not el.torsion and hasattr(el, "fibre_strain_operator")
+        make = el.fibre_strain_operator if self.fibre else el.strain_operator
         self._strain = make(samples[0], samples[1], samples[2], samples[3])
         W = samples[4]                         # (P, S): point strain = W @ sample strain
         # pointwise (W = I) needs no product; else a BLAS product, not a P x S einsum
@@ -223,7 +224,7 @@ class PointEvaluator:
         X = self.element_vectors(q)
         eps = self._strain(X)
         if self._weights is not None:
-            if self._fibre:
+            if self.fibre:
                 eps = eps @ self._weights.T
             else:
                 flat = eps.reshape(eps.shape[:-2] + (9,))
@@ -235,11 +236,11 @@ class PointEvaluator:
             R = np.stack([np.asarray(fc)[..., idx].sum(axis=-2) for _, _, idx in self._supports],
                          axis=-2)
             end = self._end_strain(X, R, V)
-            if self._fibre:
+            if self.fibre:
                 eps[..., self._support_index] = end[..., 0, 0]
             else:
                 eps[..., self._support_index, :, :] = end
-        if self._fibre:
+        if self.fibre:
             # the fibre is in uniaxial stress: S_11 = E eps_11, its principal stresses S_11
             # and two zeros, its von Mises stress |S_11|
             s11 = el.material.youngs_modulus * eps
@@ -256,7 +257,7 @@ class PointEvaluator:
             eps = eps.copy()
             eps[..., 1, 1] = eps[..., 2, 2] = -el.material.poisson * eps[..., 0, 0]
         S = stress_from_strain(eps, el.material)
-        if not self._fibre:
+        if not self.fibre:
             qty = counted_quantities(eps, S, uniaxial=not el.torsion)
         return eps, S, qty
 

@@ -326,9 +326,20 @@ class StrainGuard:
         if sel.any():
             self._check(block.q[sel], block.t[sel])
 
+    def _principal(self, Q):
+        """Largest |principal strain| (T, P) at the states Q (T, n)."""
+        ev = self.evaluator
+        if ev.fibre:
+            # a beam element's strain tensor is diag(e, -nu e, -nu e): its principal strains
+            # are the diagonal (eigvalsh returns exactly these for a diagonal matrix)
+            _, _, qty = ev.evaluate(Q, tensors=False)
+            e = qty["axial_strain"]
+            return np.maximum(np.abs(e), np.abs(-ev.cable.element.material.poisson * e))
+        eps, _, _ = ev.evaluate(Q)
+        return np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)
+
     def _check(self, Q, T):
-        eps, _, _ = self.evaluator.evaluate(Q)
-        p_all = np.abs(np.linalg.eigvalsh(eps)).max(axis=-1)       # (T, P)
+        p_all = self._principal(Q)                                  # (T, P)
         first_bad = np.argwhere(~(p_all <= self.limit))
         if len(first_bad):
             k, j = first_bad[0]

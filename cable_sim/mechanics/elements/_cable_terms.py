@@ -150,6 +150,22 @@ def minimal_rotation(t_from, t_to, v, axis=None):
     return np.where(turned[..., None], half_turn, out)
 
 
+def section_directions(t_from, t_to, n1, n2):
+    """``minimal_rotation(t_from, t_to, n1, n1)`` and ``minimal_rotation(t_from, t_to, n2,
+    n1)`` (the section's width and height directions carried by the tangent's turn, the
+    half turn about ``n1`` where it reversed), sharing their common terms."""
+    den = 1.0 + _dot(t_from, t_to)
+    s = t_from + t_to
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e1 = n1 - (_dot(t_to, n1) / den)[..., None] * s
+        e2 = n2 - (_dot(t_to, n2) / den)[..., None] * s
+    turned = ~(den > 1e-14)
+    if turned.any():
+        e1 = np.where(turned[..., None], 2.0 * _dot(n1, n1)[..., None] * n1 - n1, e1)
+        e2 = np.where(turned[..., None], 2.0 * _dot(n1, n2)[..., None] * n1 - n2, e2)
+    return e1, e2
+
+
 # --- per-point strain measures and their derivatives --------------------------------------
 # Everything below acts on the centre-line derivatives at integration points: a = r',
 # b = r'' (and their rates ad, bd), shape (..., 3); results are per unit reference arc length.

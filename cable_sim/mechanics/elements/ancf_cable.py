@@ -71,7 +71,8 @@ import numpy as np
 
 from cable_sim.mechanics.elements._cable_terms import (
     DEFAULT_SCHEME, N_MASS, SCHEMES, _dot, _gauss, _k_jacobian, _s, axial_terms,
-    bending_framed, bending_iso, curvature_components, hermite, minimal_rotation, union_rule)
+    bending_framed, bending_iso, curvature_components, hermite, minimal_rotation,
+    section_directions, union_rule)
 from cable_sim.mechanics.elements import _ancf_cable_numba_layout as _layout
 from cable_sim.mechanics.elements.base import ForceKernel, compiled_kernels
 from cable_sim.mechanics.elements.registry import KERNEL_IDS
@@ -385,8 +386,8 @@ class ANCFCable:
             g = np.linalg.norm(a, axis=-1)
             t = a / g[..., None]
             k = (b - _dot(t, b)[..., None] * t) / (g * g0)[..., None]
-            k1 = _dot(k, minimal_rotation(t0, t, n1, n1))   # kappa_1, kappa_2 a station
-            k2 = _dot(k, minimal_rotation(t0, t, n2, n1))
+            e1, e2 = section_directions(t0, t, n1, n2)
+            k1, k2 = _dot(k, e1), _dot(k, e2)               # kappa_1, kappa_2 a station
             return (g / g0)[..., inv] - 1.0 - (k1[..., inv] * y + k2[..., inv] * z - k0)
 
         return strain
@@ -441,8 +442,7 @@ class ANCFCable:
             b = np.einsum("ni,...nia->...na", pd["ddN"], Xe)
             g = np.linalg.norm(a, axis=-1)
             t = a / g[..., None]
-            e = [minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"]),
-                 minimal_rotation(pd["t0"], t, pd["n2"], pd["n1"])]
+            e = list(section_directions(pd["t0"], t, pd["n1"], pd["n2"]))
             Mc = g[..., None] * np.cross(t, R)
             bend = [-s * _dot(Mc, e[1]) / self.C[0], s * _dot(Mc, e[0]) / self.C[1]]
             if V is not None and damped:
@@ -482,8 +482,7 @@ class ANCFCable:
         pd = self._frame_data[key]
         a = np.einsum("ni,...nia->...na", pd["dN"], X[..., element, :, :])
         t = a / np.linalg.norm(a, axis=-1, keepdims=True)
-        e1 = minimal_rotation(pd["t0"], t, pd["n1"], pd["n1"])
-        e2 = minimal_rotation(pd["t0"], t, pd["n2"], pd["n1"])
+        e1, e2 = section_directions(pd["t0"], t, pd["n1"], pd["n2"])
         return np.stack([t, e1, e2], axis=-1)
 
     def positions_at(self, X, element, xi, y=0.0, z=0.0):
