@@ -89,9 +89,9 @@ def error_warnings(scene, est):
 
 
 class LazyColumns(Mapping):
-    """History columns whose last ones (``more()``: the ``damage:<point>`` columns, a fifth
-    of a paper-scene life's time) are computed on first read: only written outputs read
-    them."""
+    """History columns whose last ones (``more()``: the points' quantities, and a life's
+    ``counted:`` and ``damage:<point>`` columns, a fifth of a paper-scene life's time) are
+    computed on first read: only written outputs (and a study's strains) read them."""
 
     def __init__(self, columns, more):
         self._columns, self._more = dict(columns), more
@@ -253,13 +253,22 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
         if k in rec:
             columns.update(rec[k].columns())
     pr = rec["points"]
-    if life:
-        # history.csv keeps the output stride; the count used every step
-        keep = np.searchsorted(np.array(pr.t), np.array(hist.t))
-        columns.update({k: v[keep] for k, v in pr.columns().items()})
-    else:
-        columns.update(pr.columns())
-    result = JobResult(scene, summary, columns, frames=rec.get("frames"), sim=sim)
+    # history.csv keeps the output stride; a life's count used every step
+    keep = np.searchsorted(np.array(pr.t), np.array(hist.t)) if life else None
+
+    def point_columns():
+        # every quantity at every point (and a life's counted and damage histories): only
+        # written outputs read them, and at 200 elements they are 0.6 s of copying
+        out = pr.columns() if keep is None else {k: v[keep] for k, v in pr.columns().items()}
+        if life:
+            fat = scene.fatigue
+            series = pr.series(fat.quantity)[keep] * fat.stress_factor
+            out.update({f"counted:{p.name}": series[:, j] for j, p in enumerate(pr.points)})
+            out.update({k: v[keep] for k, v in damage_columns(scene, pr).items()})
+        return out
+
+    result = JobResult(scene, summary, LazyColumns(columns, point_columns),
+                       frames=rec.get("frames"), sim=sim)
     if life:
         res = life_of(scene, sim, pr)
         traj = sim.trajectory
@@ -278,10 +287,6 @@ def run_job(scene, life=True, trajectory_samples=None, frames=False, progress=Fa
                        critical_point=res["critical_point"], cycle_time_s=cycle,
                        counted=scene.fatigue.quantity, counted_closed=res["counted_closed"])
         result.life = res
-        series = pr.series(scene.fatigue.quantity)[keep] * scene.fatigue.stress_factor
-        columns.update({f"counted:{p.name}": series[:, j] for j, p in enumerate(pr.points)})
-        result.columns = LazyColumns(
-            columns, lambda: {k: v[keep] for k, v in damage_columns(scene, pr).items()})
         end = traj.duration if traj is not None and traj.repeat > 1 else float(pr.t[-1])
         result.window = (end - res["window_s"], end)
     summary["run_time_s"] = time.perf_counter() - t_start
