@@ -8,6 +8,12 @@ cache warm): the wall time of
 
 (as ``python -m cable_sim.cli``), with the kernels it chose, and the import time of
 ``cable_sim.cli`` and ``cable_sim.runs.job``.  Bar (issue 14): the command under 1.5 s.
+
+Then the floor that no change in cable-sim removes, in fresh interpreters: importing numpy,
+scipy.linalg and numba, and numba's start-up on its first call of a cached kernel (its
+target's registries, LAPACK through scipy.linalg, loading one tiny cached function), and
+what that floor leaves of the swing scene's 2 s: the best real-time factor of any run that
+imports numba.
 """
 
 import json
@@ -54,6 +60,35 @@ def import_time(module):
         for _ in range(REPEATS))
 
 
+FLOOR_KERNEL = """
+import time
+t0 = time.perf_counter()
+import numpy, scipy.linalg, numba
+t1 = time.perf_counter()
+
+@numba.njit(cache=True)
+def one(x):
+    return x[0] + 1.0
+
+one(numpy.ones(2))
+print(t1 - t0, time.perf_counter() - t1)
+"""
+
+
+def numba_floor():
+    """Median seconds of (imports of numpy, scipy.linalg, numba; numba's first call of a
+    cached kernel) in fresh interpreters, its cache warmed by one run first."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / "floor_kernel.py"
+        src.write_text(FLOOR_KERNEL)
+        env = dict(_env(), NUMBA_CACHE_DIR=str(Path(tmp) / "cache"))
+        rows = [[float(x) for x in subprocess.run(
+            [sys.executable, str(src)], env=env, cwd=tmp, check=True, capture_output=True,
+            text=True).stdout.split()] for _ in range(REPEATS + 1)][1:]
+    return statistics.median(r[0] for r in rows), statistics.median(r[1] for r in rows)
+
+
 if __name__ == "__main__":
     subprocess.run(COMMAND, env=_env(), cwd=ROOT, check=True, capture_output=True)  # warm-up
     wall, kernels = command_wall()
@@ -62,3 +97,8 @@ if __name__ == "__main__":
           f"({'ok' if wall < TARGET_S else 'ABOVE'})")
     for module in ("cable_sim.cli", "cable_sim.runs.job"):
         print(f"import {module}: {import_time(module):.3f} s (median of {REPEATS})")
+    imports, first = numba_floor()
+    floor = imports + first
+    print(f"floor: import numpy, scipy.linalg, numba {imports:.3f} s + numba's first call of a "
+          f"cached kernel {first:.3f} s = {floor:.3f} s (medians of {REPEATS}); a 2 s scene run "
+          f"with numba kernels cannot pass a real-time factor of {2.0 / floor:.1f}")
