@@ -5,9 +5,12 @@ own value: ``elements`` (the mesh of the scene's element), ``<kind> elements`` (
 ladder with another element kind: one line per element on the work-precision plot) and
 ``dt`` (the time step, dynamic scenes).
 
-Errors of the mesh ladders are measured against one reference common to every element (they
-converge to the same answer): the reference of the most converged ladder (the smallest
-relative change between its two finest rungs).  A ladder's reference is the Richardson
+Errors of the mesh ladders are measured against one reference common to every element: the
+scene's own element's (the ``elements`` ladder) when it extrapolates, else the most
+converged ladder's (the smallest relative change between its two finest rungs).  Element
+kinds are different models and need not converge to the same answer (a shear-deformable
+section against an Euler-Bernoulli cable), so each other ladder's own converged value is
+given too (``own``), with its offset from the reference.  A ladder's reference is the Richardson
 extrapolation of its three finest rungs when their observed order p is in (0.5, 8)
 (``x* = x3 + (x3 - x2) / (2^p - 1)``), else its finest rung; the table says which.  The
 ``dt`` ladder has its own reference (the time error).
@@ -157,10 +160,11 @@ def run_study(scene, quantity=None, levels=3, progress=False, elements=None):
     bar.close(note="done")
     mesh = [n for n in rows if n != "dt"]
     if mesh:
-        best = min(mesh, key=lambda n: _last_change(rows[n]))
+        own = "elements" in mesh and refs["elements"]["method"] == "richardson"
+        best = "elements" if own else min(mesh, key=lambda n: _last_change(rows[n]))
         common = dict(refs[best], ladder=best)
         for n in mesh:
-            refs[n] = common
+            refs[n] = common if n == best else dict(common, own=refs[n])
     for name, row in rows.items():
         for r in row:
             r.reference = refs[name]["value"]
@@ -220,16 +224,24 @@ def format_study(rungs, refs, quantity, tolerance=None):
             continue
         shown.add(key)
         users = [u for u, rf in refs.items() if (rf["value"], rf.get("ladder")) == key]
-        lines.append(f"reference for {', '.join(users)}: {ref['value']:.6g} ({ref['method']}"
-                     + (f", observed order {ref['order']:.2f}" if ref["method"] == "richardson"
-                        else "")
+        lines.append(f"reference for {', '.join(users)}: {ref['value']:.6g} ({_how(ref)}"
                      + (f", of the {ref['ladder']} ladder" if "ladder" in ref else "") + ")")
+    for v, ref in refs.items():
+        if "own" in ref:
+            o = ref["own"]
+            lines.append(f"{v} on their own converge to {o['value']:.6g} ({_how(o)}): "
+                         f"{100 * (o['value'] / ref['value'] - 1):+.1f} % from the reference")
     if tolerance is not None:
         best = cheapest(rungs, tolerance)
         lines.append(f"cheapest setting within {100 * tolerance:g} %: " +
                      (f"{best.variant} {best.setting} = {best.value:g} ({best.wall_s:.2f} s, "
                       f"total error {best.total_error:.2e})" if best else "none of the rungs"))
     return "\n".join(lines)
+
+
+def _how(ref):
+    return ref["method"] + (f", observed order {ref['order']:.2f}"
+                            if ref["method"] == "richardson" else "")
 
 
 def write_csv(path, rungs):

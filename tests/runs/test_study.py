@@ -62,3 +62,19 @@ def test_plot_is_a_png_with_one_line_per_variant(tmp_path):
     assert img.size == (640, 480)
     best = study.cheapest(rungs, 0.05)
     assert best is not None and best.total_error <= 0.05
+
+
+def test_the_reference_is_the_scenes_own_element_and_other_kinds_show_theirs():
+    """Element kinds are different models (ancf3333 carries shear deformation, ancf3243's
+    gravity tip converges from below as h^2): the common reference is the scene's own
+    ladder's extrapolation, and each other ladder's own converged value is reported."""
+    scene = load_scene(ROOT / "scenes" / "cantilever_gravity.toml",
+                       ["cable.elements=2", "cable.element=\"ancf3243\""])
+    rungs, refs = study.run_study(scene, "tip", levels=3, elements=["ancf3243", "ancf3333"])
+    assert refs["elements"]["ladder"] == "elements" and "own" not in refs["elements"]
+    other = refs["ancf3333 elements"]
+    assert other["ladder"] == "elements" and other["value"] == refs["elements"]["value"]
+    x = [r.quantity for r in rungs if r.variant == "ancf3333 elements"]
+    assert abs(other["own"]["value"] - x[-1]) <= abs(x[-1] - x[-2]) * 2  # its own limit
+    text = study.format_study(rungs, refs, "tip")
+    assert "ancf3333 elements on their own converge to" in text
