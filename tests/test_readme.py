@@ -98,6 +98,8 @@ def _shorten(argv, folder):
                 else "2" for a in argv]
     if cmd == "table3":                   # no converged companion; a fit of 2 simulations
         argv = argv + ["--converged", "0"]
+        if "--starts" in argv:            # and 2 random starts
+            argv[argv.index("--starts") + 1] = "2"
         return (argv + ["--max-sims", "2"], (0, 4)) if "--fit" in argv else (argv, (0,))
     if cmd == "calibrate":
         return argv + ["--max-sims", "3"], (0, 4)

@@ -19,6 +19,12 @@ def add_table3_args(p):
                    "route_curvature, swing, pose2_at; clamp_angle on request)")
     p.add_argument("--max-sims", type=int, default=300,
                    help="simulation budget of the fit (default %(default)s)")
+    p.add_argument("--starts", type=int, default=0, metavar="N",
+                   help="with --fit: start from the best of the scene's values and N "
+                   "random draws of the route and poses (N more simulations; default "
+                   "%(default)s)")
+    p.add_argument("--seed", type=int, default=1, help="the draws' random seed (default "
+                   "%(default)s)")
     p.add_argument("--converged", type=int, default=16, metavar="N",
                    help="also run the same assumptions on the default element with N "
                    "elements (0: not; default %(default)s)")
@@ -34,7 +40,8 @@ def _fitted_lines(rep):
         lines.append(f"{n:<18}{f['start']:>11.4g}{f['value']:>11.4g}{f['std_error']:>11.3g}"
                      f"   [{f['ci95'][0]:.4g}, {f['ci95'][1]:.4g}]{unit}"
                      + ("  (at its bound)" if f["at_bound"] else ""))
-    lines.append(f"{rep['simulations']} simulations; {rep['message']}")
+    draws = f" ({rep['draws']} of them random starts)" if rep.get("draws") else ""
+    lines.append(f"{rep['simulations']} simulations{draws}; {rep['message']}")
     con = rep.get("constraints")
     if con:
         b = con["bracket_on_arm_m"]
@@ -59,6 +66,8 @@ def cmd_table3(args):
     table3.check_points(scene)
     if args.max_sims < 2:
         raise SceneError("--max-sims must be at least 2")
+    if args.starts < 0:
+        raise SceneError("--starts must be 0 or more")
     if args.converged < 0 or args.converged > 500:
         raise SceneError("--converged must be in 0..500 elements")
     out = check_writable_folder(args.out) if args.out else None
@@ -70,7 +79,8 @@ def cmd_table3(args):
         if not names:
             raise SceneError(f"--fit {args.fit!r} names no assumption to fit (known: "
                              f"{', '.join(paper_fit.ASSUMPTIONS)})")
-        rep = paper_fit.fit_table3(scene, names, max_sims=args.max_sims, progress=progress)
+        rep = paper_fit.fit_table3(scene, names, max_sims=args.max_sims, progress=progress,
+                                   starts=args.starts, seed=args.seed)
         scene = rep.pop("scene")
         report["fit"] = {k: v for k, v in rep.items() if k != "comparison"}
         report["fit"]["scene_fragment"] = paper_fit.scene_fragment(scene)

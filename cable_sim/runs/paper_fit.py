@@ -31,6 +31,14 @@ the uncorrected one (the sign of the mean, which sets the order of the three met
 ``|swing| >= MIN_SWING``; the bracket on the arm (``BRACKET_BOX``, arm frame); the peak
 strain below ``MAX_STRAIN`` (small strain, where the material model holds).
 
+The least-squares fit is local, and Table 3's cost surface has many minima (the order of
+the three methods flips with the sign of each point's mean stress, and a local step seldom
+crosses such a flip); ``starts`` > 0 first draws that many route and pose sets at random
+(seeded; ``draw_starts``), scores each at its best S-N line (``best_sn``: m by a bounded
+scalar search, Sc in closed form), and runs a local fit from each of the ``LOCAL_FITS``
+best (most rows in the paper's order, then least cost); the reported fit is the best of
+those by the same rule.
+
 A simulation is run only when a route or pose value changes: the S-N parameters re-count
 the cached cycles.  Scene variants that fail (a solver error, the strain guard) score
 ``table3.CAP`` in every cell.
@@ -89,6 +97,8 @@ MAX_STRAIN = 0.1
 ORDER_MARGIN = 0.05
 #: Penalty per unit of violation (log10 units per unit; lengths in cm, strain in %).
 PENALTY = 30.0
+#: With random starts: how many of the best start a local fit (the budget is shared).
+LOCAL_FITS = 3
 
 #: The default fit: every assumption but the clamp's direction.  Gravity aside (the cable's
 #: 0.5 kg), turning the whole route about the arm's joint leaves every stress as it is, so
@@ -188,7 +198,8 @@ def violations(scene, lives, peak_strain):
     from cable_sim.runs.table3 import paper_log_lives
     side = np.sign(paper_log_lives()[:, 0] - paper_log_lives()[:, 2])
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.nan_to_num(np.log10(lives[:, 0] / lives[:, 2]), nan=0.0)
+        ratio = np.nan_to_num(np.log10(lives[:, 0] / lives[:, 2]), nan=0.0, posinf=CAP,
+                              neginf=-CAP)
     order = np.maximum(0.0, ORDER_MARGIN - side * ratio)
     swing = max(0.0, MIN_SWING - abs(current(scene, "swing"))) * 100.0
     b = bracket_on_arm(scene)
@@ -197,6 +208,65 @@ def violations(scene, lives, peak_strain):
            + max(0.0, abs(b[2]) - off) + abs(b[1])) * 100.0
     strain = max(0.0, peak_strain - MAX_STRAIN) * 100.0
     return np.concatenate([order, [swing, box, strain]])
+
+
+def draw_starts(scene, names, n, seed=1):
+    """``n`` random values of the simulated assumptions in ``names`` (a list of dicts; the
+    others keep the scene's values), each putting the bracket in ``BRACKET_BOX`` (drawn
+    again until it does: geometry only, no simulation).  Uniform within the bounds, except
+    the swing: log-uniform in [MIN_SWING, its bound] (the swing's sign only swaps poses 1
+    and 3, the same closed cycle).  ``seed``: numpy's default generator."""
+    rng = np.random.default_rng(seed)
+    geo = [nm for nm in names if ASSUMPTIONS[nm].simulated]
+    (lo, hi), off = BRACKET_BOX
+    out, tries = [], 0
+    while len(out) < n and geo:
+        tries += 1
+        if tries > 1000 * n:
+            raise SceneError(f"{scene.path}: no draw of {', '.join(geo)} puts the bracket "
+                             "on the arm (BRACKET_BOX)")
+        v = {}
+        for nm in geo:
+            a = ASSUMPTIONS[nm]
+            v[nm] = (math.exp(rng.uniform(math.log(MIN_SWING), math.log(a.high)))
+                     if nm == "swing" else rng.uniform(a.low, a.high))
+        b = bracket_on_arm(apply(scene, v))
+        if lo <= b[0] <= hi and abs(b[2]) <= off and abs(b[1]) < 1e-9:
+            out.append(v)
+    return out
+
+
+def best_sn(cycles, fat, names, target=None):
+    """The S-N line in ``names`` (``fatigue.m``, ``fatigue.Sc``; others kept) that fits
+    ``cycles`` to Table 3 (or to ``target``, log10 lives (6, 3)) best, within the bounds:
+    ``{name: value}``.  On a Basquin line
+    every life scales as Sc^m, so at given m the best log10 Sc is closed-form (the mean
+    residual over m); m by a bounded scalar search."""
+    from dataclasses import replace
+
+    from scipy.optimize import minimize_scalar
+    from cable_sim.runs.table3 import paper_log_lives
+    a_m, a_s = ASSUMPTIONS["fatigue.m"], ASSUMPTIONS["fatigue.Sc"]
+    ref = paper_log_lives() if target is None else np.asarray(target, float)
+
+    def at(m):
+        f = replace(fat, m=float(m))
+        with np.errstate(divide="ignore"):
+            r = np.log10(lives_from_cycles(cycles, f)) - ref
+        if not np.all(np.isfinite(r)):
+            return np.inf, f.Sc
+        if "fatigue.Sc" not in names:
+            return float(np.mean(r ** 2)), f.Sc
+        lsc = np.clip(math.log10(f.Sc) - r.mean() / m, math.log10(a_s.low),
+                      math.log10(a_s.high))
+        r = r + m * (lsc - math.log10(f.Sc))
+        return float(np.mean(r ** 2)), 10.0 ** lsc
+    m = fat.m
+    if "fatigue.m" in names:
+        m = minimize_scalar(lambda m: at(m)[0], bounds=(a_m.low, a_m.high),
+                            method="bounded", options={"xatol": 1e-3}).x
+    out = {"fatigue.Sc": at(m)[1]} if "fatigue.Sc" in names else {}
+    return {**({"fatigue.m": float(m)} if "fatigue.m" in names else {}), **out}
 
 
 def _to_x(name, v):
@@ -208,10 +278,12 @@ def _from_x(name, x):
 
 
 def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step=1e-3,
-               target=None, constrain=True):
+               target=None, constrain=True, starts=0, seed=1):
     """Fit ``names`` (keys of ``ASSUMPTIONS``) of ``scene`` to Table 3, starting from the
-    scene's values.  ``target``: log10 lives (6, 3) to fit instead of the paper's (a test
-    with known parameters); ``constrain``: add the constraints' penalty rows.
+    scene's values, or with ``starts`` > 0 from the best of the scene's values and that many
+    random draws (``draw_starts(seed)``, one simulation each, on top of ``max_sims``).
+    ``target``: log10 lives (6, 3) to fit instead of the paper's (a test with known
+    parameters); ``constrain``: add the constraints' penalty rows.
 
     Returns a dict: ``fitted`` ``{name: {value, start, std_error, ci95, unit}}``,
     ``comparison`` (``table3.compare`` at the optimum), ``rms_log10``, ``simulations``,
@@ -239,7 +311,8 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
     geo = [i for i, n in enumerate(names) if ASSUMPTIONS[n].simulated]
     cache, count = {}, {"sims": 0}
     best = {"cost": np.inf, "x": x0.copy()}
-    prog = Progress(max_sims, "simulations (budget)", "table3 fit", enabled=progress)
+    prog = Progress(max_sims + starts, "simulations (budget)", "table3 fit",
+                    enabled=progress)
 
     def trial(x):
         sc = apply(scene, {n: _from_x(n, v) for n, v in zip(names, x)})
@@ -271,11 +344,27 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
             best.update(cost=c, x=x.copy())
         return r
 
+    x_starts = [x0]
+    if starts:
+        x_starts = _best_starts(scene, names, x0, lo, hi, starts, seed, trial, residual,
+                                target, LOCAL_FITS)
+    drawn = count["sims"]                  # the draws are not the local fits' budget
     # each Jacobian costs one simulation per route or pose parameter
-    max_nfev = max(2, max_sims // max(1, len(geo) + 1))
-    res = least_squares(residual, x0, bounds=(lo, hi), method="trf", x_scale="jac",
-                        diff_step=diff_step, max_nfev=max_nfev, xtol=1e-8, ftol=1e-8)
+    max_nfev = max(2, max_sims // len(x_starts) // max(1, len(geo) + 1))
+    fits = []
+    for xs in x_starts:
+        best.update(cost=np.inf, x=xs.copy())
+        res = least_squares(residual, xs, bounds=(lo, hi), method="trf", x_scale="jac",
+                            diff_step=diff_step, max_nfev=max_nfev, xtol=1e-8, ftol=1e-8)
+        xf = res.x if 2 * res.cost <= best["cost"] + 1e-30 else best["x"]
+        sc, found = trial(xf)
+        rows = (sum(compare(lives_from_cycles(found[0], sc.fatigue))["ordering"].values())
+                if found is not None else -1)
+        # the most rows in the paper's order first (the issue's hard goal), then the cost
+        fits.append((-rows, min(best["cost"], 2 * res.cost), len(fits), xs, res, dict(best)))
     prog.close()
+    *_, xs, res, best = min(fits, key=lambda f: f[:3])
+    start = {n: _from_x(n, v) for n, v in zip(names, xs)}
     at_optimum = 2 * res.cost <= best["cost"] + 1e-30
     x = res.x if at_optimum else best["x"]
     # the statistics of the 18 cells (the penalty rows are zero where the constraints hold),
@@ -300,16 +389,40 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
         viol = {"ordering": v[:6].tolist(), "swing": float(v[6]), "bracket": float(v[7]),
                 "strain": float(v[8]), "met": bool(np.all(v == 0.0)),
                 "peak_strain": found[1], "bracket_on_arm_m": bracket_on_arm(sc).tolist()}
-    converged = bool(res.status > 0 and count["sims"] < max_sims)
+    converged = bool(res.status > 0 and count["sims"] - drawn < max_sims)
     return {"fitted": fitted, "comparison": cmp, "constraints": viol,
             "rms_log10": cmp["rms_log10"] if cmp else float("nan"),
-            "simulations": count["sims"], "converged": converged,
+            "simulations": count["sims"], "draws": starts, "converged": converged,
             "message": res.message if converged else
             f"did not converge: {res.message} (best point found is reported)",
             "correlation": st["correlation"], "not_identifiable": st["not_identifiable"],
             "statistics_at": "the reported point" if at_optimum else
             "the optimizer's final point (a better point seen on the way is reported)",
             "scene": sc}
+
+
+def _best_starts(scene, names, x0, lo, hi, n, seed, trial, residual, target, k):
+    """The starts of the local fits: the best ``k`` of the scene's values and ``n`` random
+    draws, each at its best S-N line: first those with the paper's order in the most rows
+    (the order is what the local fit cannot change: it flips only where a mean stress
+    changes sign), then by the least cost (18 cells and penalty rows)."""
+    cands = [x0] + [np.array([_to_x(nm, d.get(nm, _from_x(nm, x)))
+                              for nm, x in zip(names, x0)])
+                    for d in draw_starts(scene, names, n, seed)]
+    scored = []
+    for x in cands:
+        sc, found = trial(x)
+        if found is None:
+            continue
+        sn = best_sn(found[0], sc.fatigue, names, target)
+        x = np.clip([_to_x(nm, sn.get(nm, _from_x(nm, v))) for nm, v in zip(names, x)],
+                    lo, hi)
+        r = residual(x)
+        sc = apply(scene, {nm: _from_x(nm, v) for nm, v in zip(names, x)})
+        cmp = compare(lives_from_cycles(found[0], sc.fatigue))
+        scored.append((-sum(cmp["ordering"].values()), float(r @ r), len(scored), x))
+    scored.sort(key=lambda t: t[:3])
+    return [t[3] for t in scored[:k]] or [x0]
 
 
 def scene_fragment(scene):

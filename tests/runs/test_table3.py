@@ -123,6 +123,45 @@ def test_fit_recovers_known_parameters_of_a_synthetic_table():
     assert rep["not_identifiable"] == [["fatigue.Sc", "swing"]]
 
 
+def test_best_sn_recovers_a_known_line():
+    """Reference: a Table 3 made in closed form from two cycles a point (amplitudes and
+    means differing, so m is identifiable) at m = 6.5, Sc = 45 MPa; best_sn from m = 8,
+    Sc = 70 MPa returns both (m by a scalar search, Sc in closed form), and Sc alone at
+    m = 6.5."""
+    fat = load_scene(SCENE).fatigue
+    rng = np.random.default_rng(3)
+    cycles = {n: np.array([[rng.uniform(20e6, 60e6), rng.uniform(-30e6, 30e6), 1.0],
+                           [rng.uniform(60e6, 90e6), rng.uniform(-30e6, 30e6), 2.0]])
+              for n in table3.POINTS}
+    from dataclasses import replace
+    target = np.log10(table3.lives_from_cycles(cycles, replace(fat, m=6.5, Sc=45e6)))
+    got = paper_fit.best_sn(cycles, replace(fat, m=8.0, Sc=70e6),
+                            ["fatigue.m", "fatigue.Sc"], target)
+    assert got["fatigue.m"] == pytest.approx(6.5, abs=2e-3)
+    assert got["fatigue.Sc"] == pytest.approx(45e6, rel=2e-3)
+    got = paper_fit.best_sn(cycles, replace(fat, m=6.5, Sc=70e6), ["fatigue.Sc"], target)
+    assert got == {"fatigue.Sc": pytest.approx(45e6, rel=1e-9)}
+
+
+def test_random_starts_are_seeded_and_put_the_bracket_on_the_arm():
+    """draw_starts: the same seed gives the same draws, another seed others; every draw is
+    inside the bounds, its swing at least MIN_SWING, its bracket in BRACKET_BOX."""
+    sc = load_scene(SCENE)
+    names = ["fatigue.m", "clamp_x", "clamp_z", "clamp_angle", "route_curvature", "swing",
+             "pose2_at"]
+    d = paper_fit.draw_starts(sc, names, 20, seed=5)
+    assert d == paper_fit.draw_starts(sc, names, 20, seed=5)
+    assert d != paper_fit.draw_starts(sc, names, 20, seed=6)
+    (lo, hi), off = paper_fit.BRACKET_BOX
+    for v in d:
+        assert "fatigue.m" not in v and len(v) == 6
+        for k, x in v.items():
+            assert paper_fit.ASSUMPTIONS[k].low <= x <= paper_fit.ASSUMPTIONS[k].high
+        assert v["swing"] >= paper_fit.MIN_SWING
+        b = paper_fit.bracket_on_arm(paper_fit.apply(sc, v))
+        assert lo <= b[0] <= hi and abs(b[2]) <= off
+
+
 def _readme_table():
     """The README's Table 3 comparison: {(point, method): (paper, model)}."""
     text = (ROOT / "README.md").read_text()
