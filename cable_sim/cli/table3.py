@@ -44,11 +44,16 @@ def _fitted_lines(rep):
     lines.append(f"{rep['simulations']} simulations{draws}; {rep['message']}")
     con = rep.get("constraints")
     if con:
+        from cable_sim.runs.paper_fit import ORDER_MARGIN
         b = con["bracket_on_arm_m"]
+        short = [r for r, v in zip("ABCDEF", con["ordering"]) if v > 0]
+        missed = ([f"order margin in {', '.join(short)}"] if short else []) + [
+            k for k in ("swing", "bracket", "strain") if con[k] > 0]
         lines.append(f"constraints {'met' if con['met'] else 'NOT met'}: the paper's order "
-                     f"in every row, |swing| >= 0.1 rad, bracket on the arm (here x = "
-                     f"{b[0]:.3f} m along it, {b[2]:+.3f} m off its line), peak strain "
-                     f"{con['peak_strain']:.3f} <= 0.1")
+                     f"in every row by >= {ORDER_MARGIN} in log10(goodman / none), |swing| "
+                     f">= 0.1 rad, bracket on the arm (here x = {b[0]:.3f} m along it, "
+                     f"{b[2]:+.3f} m off its line), peak strain {con['peak_strain']:.3f} "
+                     "<= 0.1" + (f" (missed: {'; '.join(missed)})" if missed else ""))
     names = list(rep["fitted"])
     strong = [(a, b, rep["correlation"][a][b]) for i, a in enumerate(names)
               for b in names[i + 1:] if abs(rep["correlation"][a][b]) > 0.9]

@@ -175,8 +175,8 @@ def _readme_table():
 
 def test_shipped_scene_reproduces_the_readme_table():
     """The shipped scenes/paper_table3.toml gives the README's 18 lives (to their 3
-    printed digits), and the rms and the rows ordered as the paper's that the README states
-    (the issue's goals, rms < 0.3 and six rows, are not reached: README)."""
+    printed digits), the rms the README states, and the paper's order of the three methods
+    in all six rows (the issue's hard goal; the rms goal, < 0.3, is not reached: README)."""
     sc = load_scene(SCENE)
     cycles, _ = table3.run_cycles(sc)
     cmp = table3.compare(table3.lives_from_cycles(cycles, sc.fatigue))
@@ -187,9 +187,9 @@ def test_shipped_scene_reproduces_the_readme_table():
         assert paper == pytest.approx(c["paper"], rel=1e-12)
         assert model == pytest.approx(c["model"], rel=6e-3), c
     text = (ROOT / "README.md").read_text()
-    bad = [k for k, ok in cmp["ordering"].items() if not ok]
+    assert cmp["ordering"] == dict.fromkeys("ABCDEF", True), cmp["ordering"]
     assert f"rms of log10(life) over the 18 cells {cmp['rms_log10']:.3f}" in text
-    assert f"the paper's order in {6 - len(bad)}/6 rows" in text
+    assert "the paper's order in 6/6 rows" in text
 
 
 def test_table3_command(tmp_path):
@@ -224,23 +224,24 @@ def test_straight_route_element_curvatures_lie_on_a_line():
     """Reference: beam statics.  A cable loaded only at its ends carries a moment linear in
     arc length; with three ANCF 3243 elements each element's bending strain is one number
     (its section gradients are linear along it), so the three lie on a line: M1 - 2 M2 + M3
-    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.84, -0.82,
-    -0.81 (README, m = 7), is 1.68 off that line, twice its largest value (the line through
-    its first two elements gives -2.48 for the third)."""
+    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.16, -0.82,
+    -0.81 (README, m = 7, each surface's sign that of its mean), is 1.0 off that line, 1.2
+    times its largest value."""
     sc = paper_fit.apply(load_scene(SCENE), {"clamp_x": -0.225, "clamp_z": 0.495,
                                               "clamp_angle": 0.0, "route_curvature": 0.0})
     M, N = _bending_axial(_slopes(sc))
     assert abs(M[0] - 2 * M[1] + M[2]) < 0.06 * np.abs(M).max()
-    paper = np.array([0.84, -0.80, -0.79])
-    assert abs(paper[0] - 2 * paper[1] + paper[2]) / np.abs(paper).max() > 1.9
+    paper = np.array([0.16, -0.82, -0.81])
+    assert abs(paper[0] - 2 * paper[1] + paper[2]) / np.abs(paper).max() > 1.2
 
 
 def test_curved_route_bends_the_pattern_only_with_a_large_axial_part():
     """A curved route (curvature -4 1/m, leaving the clamp upwards) placed so that the
     element bending is exactly Table 3's pattern (+1, -1, -1: the clamp position solved
     from three runs, the response being affine in it) carries an axial stress of at least
-    0.4 of the bending in every element, where Table 3's top / bottom lives imply 0.06 to
-    0.19 (README)."""
+    0.4 of the bending in every element: Table 3's amplitudes read without their means'
+    signs (element 1 bent, axial 0.06 to 0.19 of the bending) are out of reach too (read
+    with them, element 1 is carried by its tension instead: README)."""
     base = paper_fit.apply(load_scene(SCENE), {"clamp_angle": math.pi / 2,
                                                "route_curvature": -4.0})
     c0, h = np.array([-0.15, 0.2]), 0.04
