@@ -210,6 +210,14 @@ def violations(scene, lives, peak_strain):
     return np.concatenate([order, [swing, box, strain]])
 
 
+def rows_in_order(lives, target=None):
+    """How many rows of ``lives`` (6, 3) order the three methods as Table 3 (or as
+    ``target``, log10 lives) does (``table3.ordering_matches``)."""
+    from cable_sim.runs.table3 import ordering_matches, paper_log_lives
+    ref = 10.0 ** (paper_log_lives() if target is None else np.asarray(target, float))
+    return sum(ordering_matches(m, p) for m, p in zip(lives, ref))
+
+
 def draw_starts(scene, names, n, seed=1):
     """``n`` random values of the simulated assumptions in ``names`` (a list of dicts; the
     others keep the scene's values), each putting the bracket in ``BRACKET_BOX`` (drawn
@@ -358,7 +366,7 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
                             diff_step=diff_step, max_nfev=max_nfev, xtol=1e-8, ftol=1e-8)
         xf = res.x if 2 * res.cost <= best["cost"] + 1e-30 else best["x"]
         sc, found = trial(xf)
-        rows = (sum(compare(lives_from_cycles(found[0], sc.fatigue))["ordering"].values())
+        rows = (rows_in_order(lives_from_cycles(found[0], sc.fatigue), target)
                 if found is not None else -1)
         # the most rows in the paper's order first (the issue's hard goal), then the cost
         fits.append((-rows, min(best["cost"], 2 * res.cost), len(fits), xs, res, dict(best)))
@@ -404,7 +412,7 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
 def _best_starts(scene, names, x0, lo, hi, n, seed, trial, residual, target, k):
     """The starts of the local fits: the best ``k`` of the scene's values and ``n`` random
     draws, each at its best S-N line: first those with the paper's order in the most rows
-    (the order is what the local fit cannot change: it flips only where a mean stress
+    (what a local fit seldom changes: a row's order flips only where its mean stress
     changes sign), then by the least cost (18 cells and penalty rows)."""
     cands = [x0] + [np.array([_to_x(nm, d.get(nm, _from_x(nm, x)))
                               for nm, x in zip(names, x0)])
@@ -419,8 +427,8 @@ def _best_starts(scene, names, x0, lo, hi, n, seed, trial, residual, target, k):
                     lo, hi)
         r = residual(x)
         sc = apply(scene, {nm: _from_x(nm, v) for nm, v in zip(names, x)})
-        cmp = compare(lives_from_cycles(found[0], sc.fatigue))
-        scored.append((-sum(cmp["ordering"].values()), float(r @ r), len(scored), x))
+        rows = rows_in_order(lives_from_cycles(found[0], sc.fatigue), target)
+        scored.append((-rows, float(r @ r), len(scored), x))
     scored.sort(key=lambda t: t[:3])
     return [t[3] for t in scored[:k]] or [x0]
 

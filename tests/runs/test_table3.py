@@ -162,6 +162,34 @@ def test_random_starts_are_seeded_and_put_the_bracket_on_the_arm():
         assert lo <= b[0] <= hi and abs(b[2]) <= off
 
 
+def test_random_starts_pick_a_draw_in_the_right_basin():
+    """Reference: a Table 3 made by the model itself (1 s cycle) at pose2_at = 0.2, where
+    every mean has the sign of its stress at pose 3.  From pose2_at = 0.8 (every mean's
+    sign the other way: the order of the methods wrong in all six rows) with 8 random
+    starts (seed 1): the local fit starts from a draw (the scene's own value ranks last,
+    0 rows in order), and ends with pose2_at within 0.02 of the truth and all six rows in
+    the target's order."""
+    base = paper_fit.apply(variant(load_scene(SCENE), FAST), {
+        "clamp_x": -0.05, "clamp_z": 0.5, "clamp_angle": 0.0, "route_curvature": 0.0,
+        "swing": 0.6})
+    truth = paper_fit.apply(base, {"pose2_at": 0.2})
+    cycles, _ = table3.run_cycles(truth)
+    target = np.log10(table3.lives_from_cycles(cycles, truth.fatigue))
+    start = paper_fit.apply(base, {"pose2_at": 0.8})
+    c0, _ = table3.run_cycles(start)
+    assert paper_fit.rows_in_order(table3.lives_from_cycles(c0, start.fatigue), target) == 0
+    rep = paper_fit.fit_table3(start, ["pose2_at"], max_sims=30, target=target,
+                               constrain=False, starts=8, seed=1)
+    draws = [d["pose2_at"] for d in paper_fit.draw_starts(start, ["pose2_at"], 8, seed=1)]
+    f = rep["fitted"]["pose2_at"]
+    assert f["start"] in draws and f["start"] < 0.5, (f, draws)
+    assert f["value"] == pytest.approx(0.2, abs=0.02)
+    lives = np.array([[c["model"] for c in rep["comparison"]["cells"] if c["point"] == n]
+                      for n in table3.POINTS])
+    assert paper_fit.rows_in_order(lives, target) == 6
+    assert rep["draws"] == 8 and rep["simulations"] >= 8
+
+
 def _readme_table():
     """The README's Table 3 comparison: {(point, method): (paper, model)}."""
     text = (ROOT / "README.md").read_text()
