@@ -247,9 +247,8 @@ def draw_starts(scene, names, n, seed=1):
 def best_sn(cycles, fat, names, target=None):
     """The S-N line in ``names`` (``fatigue.m``, ``fatigue.Sc``; others kept) that fits
     ``cycles`` to Table 3 (or to ``target``, log10 lives (6, 3)) best, within the bounds:
-    ``{name: value}``.  On a Basquin line
-    every life scales as Sc^m, so at given m the best log10 Sc is closed-form (the mean
-    residual over m); m by a bounded scalar search."""
+    ``{name: value}``.  On a Basquin line every life scales as Sc^m, so at given m the best
+    log10 Sc is closed-form (the mean residual over m); m by a bounded scalar search."""
     from dataclasses import replace
 
     from scipy.optimize import minimize_scalar
@@ -368,7 +367,7 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
         sc, found = trial(xf)
         rows = (rows_in_order(lives_from_cycles(found[0], sc.fatigue), target)
                 if found is not None else -1)
-        # the most rows in the paper's order first (the issue's hard goal), then the cost
+        # the most rows in the table's order first (the issue's hard goal), then the cost
         fits.append((-rows, min(best["cost"], 2 * res.cost), len(fits), xs, res, dict(best)))
     prog.close()
     *_, xs, res, best = min(fits, key=lambda f: f[:3])
@@ -411,7 +410,7 @@ def fit_table3(scene, names=DEFAULT_FIT, max_sims=300, progress=False, diff_step
 
 def _best_starts(scene, names, x0, lo, hi, n, seed, trial, residual, target, k):
     """The starts of the local fits: the best ``k`` of the scene's values and ``n`` random
-    draws, each at its best S-N line: first those with the paper's order in the most rows
+    draws, each at its best S-N line: first those with the table's order in the most rows
     (what a local fit seldom changes: a row's order flips only where its mean stress
     changes sign), then by the least cost (18 cells and penalty rows)."""
     cands = [x0] + [np.array([_to_x(nm, d.get(nm, _from_x(nm, x)))
