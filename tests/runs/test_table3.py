@@ -123,6 +123,73 @@ def test_fit_recovers_known_parameters_of_a_synthetic_table():
     assert rep["not_identifiable"] == [["fatigue.Sc", "swing"]]
 
 
+def test_best_sn_recovers_a_known_line():
+    """Reference: a Table 3 made in closed form from two cycles a point (amplitudes and
+    means differing, so m is identifiable) at m = 6.5, Sc = 45 MPa; best_sn from m = 8,
+    Sc = 70 MPa returns both (m by a scalar search, Sc in closed form), and Sc alone at
+    m = 6.5."""
+    fat = load_scene(SCENE).fatigue
+    rng = np.random.default_rng(3)
+    cycles = {n: np.array([[rng.uniform(20e6, 60e6), rng.uniform(-30e6, 30e6), 1.0],
+                           [rng.uniform(60e6, 90e6), rng.uniform(-30e6, 30e6), 2.0]])
+              for n in table3.POINTS}
+    from dataclasses import replace
+    target = np.log10(table3.lives_from_cycles(cycles, replace(fat, m=6.5, Sc=45e6)))
+    got = paper_fit.best_sn(cycles, replace(fat, m=8.0, Sc=70e6),
+                            ["fatigue.m", "fatigue.Sc"], target)
+    assert got["fatigue.m"] == pytest.approx(6.5, abs=2e-3)
+    assert got["fatigue.Sc"] == pytest.approx(45e6, rel=2e-3)
+    got = paper_fit.best_sn(cycles, replace(fat, m=6.5, Sc=70e6), ["fatigue.Sc"], target)
+    assert got == {"fatigue.Sc": pytest.approx(45e6, rel=1e-9)}
+
+
+def test_random_starts_are_seeded_and_put_the_bracket_on_the_arm():
+    """draw_starts: the same seed gives the same draws, another seed others; every draw is
+    inside the bounds, its swing at least MIN_SWING, its bracket in BRACKET_BOX."""
+    sc = load_scene(SCENE)
+    names = ["fatigue.m", "clamp_x", "clamp_z", "clamp_angle", "route_curvature", "swing",
+             "pose2_at"]
+    d = paper_fit.draw_starts(sc, names, 20, seed=5)
+    assert d == paper_fit.draw_starts(sc, names, 20, seed=5)
+    assert d != paper_fit.draw_starts(sc, names, 20, seed=6)
+    (lo, hi), off = paper_fit.BRACKET_BOX
+    for v in d:
+        assert "fatigue.m" not in v and len(v) == 6
+        for k, x in v.items():
+            assert paper_fit.ASSUMPTIONS[k].low <= x <= paper_fit.ASSUMPTIONS[k].high
+        assert v["swing"] >= paper_fit.MIN_SWING
+        b = paper_fit.bracket_on_arm(paper_fit.apply(sc, v))
+        assert lo <= b[0] <= hi and abs(b[2]) <= off
+
+
+def test_random_starts_pick_a_draw_in_the_right_basin():
+    """Reference: a Table 3 made by the model itself (1 s cycle) at pose2_at = 0.2, where
+    every mean has the sign of its stress at pose 3.  From pose2_at = 0.8 (every mean's
+    sign the other way: the order of the methods wrong in all six rows) with 8 random
+    starts (seed 1): the local fit starts from a draw (the scene's own value ranks last,
+    0 rows in order), and ends with pose2_at within 0.02 of the truth and all six rows in
+    the target's order."""
+    base = paper_fit.apply(variant(load_scene(SCENE), FAST), {
+        "clamp_x": -0.05, "clamp_z": 0.5, "clamp_angle": 0.0, "route_curvature": 0.0,
+        "swing": 0.6})
+    truth = paper_fit.apply(base, {"pose2_at": 0.2})
+    cycles, _ = table3.run_cycles(truth)
+    target = np.log10(table3.lives_from_cycles(cycles, truth.fatigue))
+    start = paper_fit.apply(base, {"pose2_at": 0.8})
+    c0, _ = table3.run_cycles(start)
+    assert paper_fit.rows_in_order(table3.lives_from_cycles(c0, start.fatigue), target) == 0
+    rep = paper_fit.fit_table3(start, ["pose2_at"], max_sims=30, target=target,
+                               constrain=False, starts=8, seed=1)
+    draws = [d["pose2_at"] for d in paper_fit.draw_starts(start, ["pose2_at"], 8, seed=1)]
+    f = rep["fitted"]["pose2_at"]
+    assert f["start"] in draws and f["start"] < 0.5, (f, draws)
+    assert f["value"] == pytest.approx(0.2, abs=0.02)
+    lives = np.array([[c["model"] for c in rep["comparison"]["cells"] if c["point"] == n]
+                      for n in table3.POINTS])
+    assert paper_fit.rows_in_order(lives, target) == 6
+    assert rep["draws"] == 8 and rep["simulations"] >= 8
+
+
 def _readme_table():
     """The README's Table 3 comparison: {(point, method): (paper, model)}."""
     text = (ROOT / "README.md").read_text()
@@ -136,8 +203,8 @@ def _readme_table():
 
 def test_shipped_scene_reproduces_the_readme_table():
     """The shipped scenes/paper_table3.toml gives the README's 18 lives (to their 3
-    printed digits), and the rms and the rows ordered as the paper's that the README states
-    (the issue's goals, rms < 0.3 and six rows, are not reached: README)."""
+    printed digits), the rms the README states, and the paper's order of the three methods
+    in all six rows (the issue's hard goal; the rms goal, < 0.3, is not reached: README)."""
     sc = load_scene(SCENE)
     cycles, _ = table3.run_cycles(sc)
     cmp = table3.compare(table3.lives_from_cycles(cycles, sc.fatigue))
@@ -148,9 +215,9 @@ def test_shipped_scene_reproduces_the_readme_table():
         assert paper == pytest.approx(c["paper"], rel=1e-12)
         assert model == pytest.approx(c["model"], rel=6e-3), c
     text = (ROOT / "README.md").read_text()
-    bad = [k for k, ok in cmp["ordering"].items() if not ok]
+    assert cmp["ordering"] == dict.fromkeys("ABCDEF", True), cmp["ordering"]
     assert f"rms of log10(life) over the 18 cells {cmp['rms_log10']:.3f}" in text
-    assert f"the paper's order in {6 - len(bad)}/6 rows" in text
+    assert "the paper's order in 6/6 rows" in text
 
 
 def test_table3_command(tmp_path):
@@ -185,23 +252,24 @@ def test_straight_route_element_curvatures_lie_on_a_line():
     """Reference: beam statics.  A cable loaded only at its ends carries a moment linear in
     arc length; with three ANCF 3243 elements each element's bending strain is one number
     (its section gradients are linear along it), so the three lie on a line: M1 - 2 M2 + M3
-    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.84, -0.82,
-    -0.81 (README, m = 7), is 1.68 off that line, twice its largest value (the line through
-    its first two elements gives -2.48 for the third)."""
+    = 0 (measured within 6 % of the largest).  Table 3's pattern, bending +0.16, -0.82,
+    -0.81 (README, m = 7, each surface's sign that of its mean), is 1.0 off that line, 1.2
+    times its largest value."""
     sc = paper_fit.apply(load_scene(SCENE), {"clamp_x": -0.225, "clamp_z": 0.495,
                                               "clamp_angle": 0.0, "route_curvature": 0.0})
     M, N = _bending_axial(_slopes(sc))
     assert abs(M[0] - 2 * M[1] + M[2]) < 0.06 * np.abs(M).max()
-    paper = np.array([0.84, -0.80, -0.79])
-    assert abs(paper[0] - 2 * paper[1] + paper[2]) / np.abs(paper).max() > 1.9
+    paper = np.array([0.16, -0.82, -0.81])
+    assert abs(paper[0] - 2 * paper[1] + paper[2]) / np.abs(paper).max() > 1.2
 
 
 def test_curved_route_bends_the_pattern_only_with_a_large_axial_part():
     """A curved route (curvature -4 1/m, leaving the clamp upwards) placed so that the
     element bending is exactly Table 3's pattern (+1, -1, -1: the clamp position solved
     from three runs, the response being affine in it) carries an axial stress of at least
-    0.4 of the bending in every element, where Table 3's top / bottom lives imply 0.06 to
-    0.19 (README)."""
+    0.4 of the bending in every element: Table 3's amplitudes read without their means'
+    signs (element 1 bent, axial 0.06 to 0.19 of the bending) are out of reach too (read
+    with them, element 1 is carried by its tension instead: README)."""
     base = paper_fit.apply(load_scene(SCENE), {"clamp_angle": math.pi / 2,
                                                "route_curvature": -4.0})
     c0, h = np.array([-0.15, 0.2]), 0.04
