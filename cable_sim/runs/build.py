@@ -216,7 +216,8 @@ def _build(scene, samples, traj):
         traj = make_trajectory(scene, robot, samples)
     # the trajectory first: a robot scene's run length, which chooses the kernels
     targets = clip_targets(scene, robot, traj) if scene.routed else None
-    cable = make_cable(scene, choose_kernels(scene, traj), targets)
+    kernels = choose_kernels(scene, traj)
+    cable = make_cable(scene, kernels, targets)
     g = np.asarray(scene.scene.gravity, float)
     parts = None
     q_parts, v_parts, bodies = [], [], []
@@ -262,7 +263,8 @@ def _build(scene, samples, traj):
                             parts=bodies + slides, linear=scene.solver.linear)
     contact = None
     if scene.contact.enabled:
-        contact, more = build_contact(scene, cable, parts, robot)
+        # "auto" resolved: the contact kernel compiled where the cable's are
+        contact, more = build_contact(scene, cable, parts, robot, kernels)
         forces.append(contact)
         notices += more
     model = Model(cable, q0, cons, loads, parts=bodies + slides, linear=scene.solver.linear,

@@ -301,9 +301,10 @@ class FrozenTime:
 
 
 
-def build_contact(scene, cable, parts, robot):
+def build_contact(scene, cable, parts, robot, kernels):
     """The contact force element of ``[contact]`` (shapes of ``[[shapes]]`` and, with
-    ``contact.urdf``, the URDF's collisions), its shapes' names, and notices."""
+    ``contact.urdf``, the URDF's collisions), its shapes' names, and notices; ``kernels``
+    the run's ("numba" or "numpy", ``solver.kernels`` resolved)."""
     from cable_sim.mechanics.collision import read_collision_shapes
     from cable_sim.mechanics.forces.contact import ContactShape, PenaltyContact
     from cable_sim.mechanics.robot import rpy_matrix
@@ -351,6 +352,6 @@ def build_contact(scene, cable, parts, robot):
     points = max(ct.points, int(np.ceil(cable.element.lengths.max() / (ct.spacing or radius)
                                         - 1e-9)))
     fe = PenaltyContact(cable, ElementMaps(cable), shapes, radius, ct.stiffness, ct.damping,
-                        ct.friction, ct.slip_velocity, points, scene.solver.kernels,
+                        ct.friction, ct.slip_velocity, points, kernels,
                         exclude=near_holds if held else None)
     return fe, notices

@@ -160,6 +160,11 @@ def reactions_rel(main, comp, factor):
 def tip_held(scene):
     """True when the cable's free end (the tip) is attached to something: its error
     estimate then says nothing about the run (it is zero by construction)."""
+    last = len(scene.cables) - 1 if scene.cables else 0
+    length = scene.cables[-1].length if scene.cables else scene.cable.length
+    if any(c.chain == last and c.mode in ("fixed", "pinned", "swivel")
+           and abs(c.s - length) <= 1e-9 * length for c in scene.clips):
+        return True          # a routed cable's end clip (a bracket at s = its length)
     if scene.cables:
         return bool(scene.cables[-1].end_link)
     return scene.has_robot and bool(scene.attach.end_link)

@@ -122,6 +122,21 @@ def test_contact_points_are_spaced_along_the_cable_not_per_element(elements, spa
     assert fe.k == pytest.approx(1e6 / elements / points)
 
 
+@pytest.mark.parametrize("kernels, duration, expect", [("auto", 10.0, "numba"),
+                                                       ("auto", 0.001, "numpy"),
+                                                       ("numpy", 10.0, "numpy")])
+def test_contact_runs_the_kernels_the_run_chose(kernels, duration, expect):
+    """``solver.kernels = "auto"`` resolved once for the run (``kernel_choice``): the contact
+    points take the cable's kernels (they took the numpy reference whenever the scene said
+    "auto": 30 % of a KR16 run)."""
+    sc = routed([{"name": "top", "s": 0.5, "mode": "pinned", "position": [0.0, 0.0, 0.2]}],
+                length=1.0, elements=8, contact={"enabled": True, "stiffness": 1e6},
+                shapes=[CYL], kind="dynamic", scene_extra={"duration": duration},
+                solver={"kernels": kernels})
+    sim = build(sc)
+    assert sim.cable.element.kernels == expect and sim.contact.kernels == expect
+
+
 def test_energy_is_conserved_in_a_drop_onto_a_cylinder():
     """Reference: conservation. A free straight cable (no support) dropped 2 cm across a
     cylinder, no damping or friction, rho_inf = 1: kinetic + strain + gravity + penalty

@@ -1,5 +1,6 @@
 """The error estimate's companions and factors, and the warning above solver.max_error."""
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -68,3 +69,18 @@ def test_critical_life_estimate_follows_the_critical_point_across_meshes():
     assert out["critical_life_rel"] == pytest.approx(0.06 / 3)
     # c changes 200x but lies beyond 1000x the critical life in both runs: not counted
     assert out["life_point"] == "a" and out["life_rel"] == pytest.approx(0.16 / 1.10 / 3)
+
+
+def test_a_routed_cables_end_clip_holds_its_tip():
+    """A bracket clip at the cable's end (the KR16 route's flange, s = 0.84 m) holds the
+    tip: its tip estimate is zero by construction and left out; a clip inside the cable, or
+    a ring the cable slides through at its end, does not."""
+    from cable_sim.runs.job import tip_held
+    kr = load_scene(SCENES / "kr16_dresspack.toml")
+    assert tip_held(kr)
+    inner = [dataclasses.replace(c, s=0.5 * c.s) if c.s == kr.cable.length else c
+             for c in kr.clips]
+    assert not tip_held(dataclasses.replace(kr, clips=tuple(inner)))
+    ring = [dataclasses.replace(c, mode="ring") if c.s == kr.cable.length else c
+            for c in kr.clips]
+    assert not tip_held(dataclasses.replace(kr, clips=tuple(ring)))

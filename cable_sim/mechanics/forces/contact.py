@@ -61,6 +61,8 @@ class PenaltyContact:
         self.dofs = cable.element.element_dofs[e]                    # (P, 3k)
         share = cable.element.lengths[e] / points
         self.k, self.c = stiffness * share, damping * share
+        if kernels not in ("numba", "numpy"):  # "auto" is the run's to resolve
+            raise ValueError(f"contact kernels {kernels!r}: 'numba' or 'numpy'")
         self.kernels = kernels
         #: multiplies the force (the mounting ramps it from 0 to 1)
         self.scale = 1.0
