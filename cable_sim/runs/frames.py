@@ -162,7 +162,8 @@ class FrameRecorder:
         self.cable.extend(pos[:, :k])
         self.poi.extend(pos[:, k: k + P])
         self.poi_axis.extend(pos[:, k + P:])
-        self.nodes.extend(q[:, : cab.n].reshape(T, cab.n_nodes, -1, 3)[:, :, 0])
+        # a copy: the block's arrays are the stepper's, not the recorder's
+        self.nodes.extend(q[:, : cab.n].reshape(T, cab.n_nodes, -1, 3)[:, :, 0].copy())
         if self.parts is not None:
             poses = self.parts.link_poses(q, t)
             self.poses.extend(poses)
