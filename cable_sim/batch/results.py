@@ -97,8 +97,8 @@ def results_csv(entries, methods, keys, axes):
     head = (["name", "run_id"] + axes + keys + ["trajectory", "point", "critical_point"]
             + [f"life_{mth}" for mth in methods]
             + [f"damage_rate_{mth}_per_s" for mth in methods]
-            + ["run_time_s", "error_critical_life_rel", "error_life_rel", "error_tip_position_norm_m", "peak_strain",
-               "status", "error", "warnings"])
+            + ["run_time_s", "error_critical_life_rel", "error_life_rel",
+               "error_tip_position_norm_m", "peak_strain", "status", "error", "warnings"])
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(head)
@@ -111,8 +111,9 @@ def results_csv(entries, methods, keys, axes):
                    + [e["values"][k] for k in keys]
                    + [e["trajectory"], p, e["critical_point"]]
                    + [life.get(mth) for mth in methods] + [rate.get(mth) for mth in methods]
-                   + [e["run_time_s"], e["error_critical_life_rel"], e["error_life_rel"], e["error_tip_position_norm_m"],
-                      e["peak_strain"], e["status"], e["error"], "; ".join(e["warnings"])])
+                   + [e["run_time_s"], e["error_critical_life_rel"], e["error_life_rel"],
+                      e["error_tip_position_norm_m"], e["peak_strain"], e["status"], e["error"],
+                      "; ".join(e["warnings"])])
             w.writerow([_cell(v) for v in row])
     return buf.getvalue()
 
