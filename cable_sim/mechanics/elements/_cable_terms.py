@@ -129,38 +129,33 @@ def _s(x):
 _I3 = np.eye(3)
 
 
-def minimal_rotation(t_from, t_to, v, axis=None):
-    """Minimal rotation of ``v`` (perpendicular to ``t_from``) taking ``t_from`` to ``t_to``.
-
-    ``R v = v - (t_to . v) / (1 + t_from . t_to) (t_from + t_to)`` for ``v . t_from = 0``
-    (unit vectors, shape (..., 3)).  Undefined for ``t_to = -t_from``: there, if ``axis`` (a
-    unit vector perpendicular to ``t_from``) is given, the half turn about it is used instead
-    (the limit of the minimal rotation when the tangent turns about that axis, e.g. a planar
-    fold about the width direction); otherwise the result is not finite.
-    """
-    den = 1.0 + _dot(t_from, t_to)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = v - (_dot(t_to, v) / den)[..., None] * (t_from + t_to)
-    if axis is None:
-        return out
-    turned = ~(den > 1e-14)
-    if not turned.any():   # the usual case: no tangent reversed, no half turn to compute
-        return out
-    half_turn = 2.0 * _dot(axis, v)[..., None] * axis - v
-    return np.where(turned[..., None], half_turn, out)
-
-
-def section_directions(t_from, t_to, n1, n2):
-    """``minimal_rotation(t_from, t_to, n1, n1)`` and ``minimal_rotation(t_from, t_to, n2,
-    n1)`` (the section's width and height directions carried by the tangent's turn, the
-    half turn about ``n1`` where it reversed), sharing their common terms."""
+def _minimal(t_from, t_to, vs):
+    """The vectors ``vs`` (each perpendicular to ``t_from``) under the minimal rotation
+    taking ``t_from`` to ``t_to``, and its denominator ``1 + t_from . t_to``."""
     den = 1.0 + _dot(t_from, t_to)
     s = t_from + t_to
     with np.errstate(divide="ignore", invalid="ignore"):
-        e1 = n1 - (_dot(t_to, n1) / den)[..., None] * s
-        e2 = n2 - (_dot(t_to, n2) / den)[..., None] * s
+        return [v - (_dot(t_to, v) / den)[..., None] * s for v in vs], den
+
+
+def minimal_rotation(t_from, t_to, v):
+    """Minimal rotation of ``v`` (perpendicular to ``t_from``) taking ``t_from`` to ``t_to``.
+
+    ``R v = v - (t_to . v) / (1 + t_from . t_to) (t_from + t_to)`` for ``v . t_from = 0``
+    (unit vectors, shape (..., 3)).  Undefined (not finite) for ``t_to = -t_from``; the
+    section's directions there: ``section_directions``.
+    """
+    return _minimal(t_from, t_to, (v,))[0][0]
+
+
+def section_directions(t_from, t_to, n1, n2):
+    """The section's width and height directions ``n1``, ``n2`` carried by the tangent's
+    minimal rotation (``minimal_rotation``, both at once); where the tangent reversed
+    (``t_to = -t_from``), the half turn about ``n1`` (the limit of the minimal rotation
+    when the tangent turns about that axis, e.g. a planar fold about the width direction)."""
+    (e1, e2), den = _minimal(t_from, t_to, (n1, n2))
     turned = ~(den > 1e-14)
-    if turned.any():
+    if turned.any():   # seldom: no tangent reversed, no half turn to compute
         e1 = np.where(turned[..., None], 2.0 * _dot(n1, n1)[..., None] * n1 - n1, e1)
         e2 = np.where(turned[..., None], 2.0 * _dot(n1, n2)[..., None] * n1 - n2, e2)
     return e1, e2

@@ -471,7 +471,7 @@ class ANCFCable:
         ``e_i`` is the minimal rotation of the reference section direction at that material
         point from the reference tangent onto the current tangent (no twist coordinate);
         where the tangent has turned by exactly 180 degrees, the half turn about the
-        reference width direction (``minimal_rotation``).
+        reference width direction (``section_directions``).
         """
         element = np.asarray(element, np.int64).reshape(-1)
         xi = np.asarray(xi, float).reshape(-1)
