@@ -200,8 +200,10 @@ class Cable:
         return q[..., el.element_dofs].reshape(q.shape[:-1] + (el.n_elements, k, 3))
 
     def node_positions(self, q):
-        """Node positions, shape (n_nodes, 3), world frame, m."""
-        return q[: self.n].reshape(self.n_nodes, -1, 3)[:, 0]
+        """Node positions (..., n_nodes, 3) of coordinates q (..., n), world frame, m (a
+        view of ``q``)."""
+        q = np.asarray(q, float)[..., : self.n]
+        return q.reshape(q.shape[:-1] + (self.n_nodes, -1, 3))[..., 0, :]
 
     def locate(self, chain, s):
         """Element index and axial position xi of arc length ``s`` (m) on a chain."""

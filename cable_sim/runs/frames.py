@@ -134,10 +134,7 @@ class FrameRecorder:
             self._frames(sim, block if keep.all() else block.select(keep))
 
     def _frames(self, sim, frames):
-        if frames.fc is None:
-            fc = np.array([sim.model.constraint_forces(frames.q[k], frames.t[k], frames.lam[k])
-                           for k in range(len(frames.t))])
-            frames = StateBlock(frames.t, frames.q, frames.v, frames.lam, fc)
+        frames = frames.with_forces(sim.model)
         self._geometry(sim, frames)
         _, _, qty = self._fields.evaluate(frames.q, frames.lam, frames.v, frames.t,
                                           frames.fc, tensors=False)
@@ -156,14 +153,14 @@ class FrameRecorder:
         cab = sim.cable
         q, t = frames.q, frames.t
         T, k, P = len(t), len(self._e), len(self.points)
-        X = self._fields.element_vectors(q)
+        X = cab.element_vectors(q)
         pos = cab.element.positions_at(X, self._pos_e, self._pos_xi, self._pos_y, self._pos_z)
         self.t.extend(np.asarray(t, float).tolist())
         self.cable.extend(pos[:, :k])
         self.poi.extend(pos[:, k: k + P])
         self.poi_axis.extend(pos[:, k + P:])
         # a copy: the block's arrays are the stepper's, not the recorder's
-        self.nodes.extend(q[:, : cab.n].reshape(T, cab.n_nodes, -1, 3)[:, :, 0].copy())
+        self.nodes.extend(cab.node_positions(q).copy())
         if self.parts is not None:
             poses = self.parts.link_poses(q, t)
             self.poses.extend(poses)
