@@ -295,7 +295,10 @@ class KinematicsCache:
     def __init__(self, robot, trajectory):
         self.robot, self.trajectory = robot, trajectory
         self._done = {}
-        self._size = self.SIZE if isinstance(trajectory, Trajectory) else 1
+        #: the trajectory is known in advance (sampled at many times at once, ``sample``),
+        #: not one that grows with live samples
+        self.fixed = isinstance(trajectory, Trajectory)
+        self._size = self.SIZE if self.fixed else 1
 
     def __call__(self, t):
         states = self._done.get(t)

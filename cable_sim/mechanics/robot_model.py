@@ -101,7 +101,7 @@ class RobotParts:
         t = np.asarray(t, float)
         T, order = len(t), self.robot.order
         poses = np.tile(np.eye(4), (T, len(order), 1, 1))
-        many = self.kin_many(t) if hasattr(self.trajectory, "sample") else None
+        many = self.kin_many(t) if self.kin.fixed else None
         for i, name in enumerate(order):
             a = self.anchors[name]
             if a.kind == "frame" and many is not None:

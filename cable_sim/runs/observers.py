@@ -34,6 +34,15 @@ class StateBlock:
         return StateBlock(self.t[keep], self.q[keep], self.v[keep], self.lam[keep],
                           None if self.fc is None else self.fc[keep])
 
+    def with_forces(self, model):
+        """The block with its constraints' forces, computed state by state when it has none
+        (``Model.constraint_forces``)."""
+        if self.fc is not None:
+            return self
+        fc = np.array([model.constraint_forces(self.q[k], self.t[k], self.lam[k])
+                       for k in range(len(self.t))]).reshape(len(self.t), -1)
+        return StateBlock(self.t, self.q, self.v, self.lam, fc)
+
     def rows(self):
         """The block's states one by one (``cable_sim.solvers.generalized_alpha.State``-like)."""
         from cable_sim.solvers.generalized_alpha import State
@@ -193,15 +202,12 @@ class ReactionRecorder:
         """A block of states at once (the constraints' forces of the compiled loop, or of
         each state; the robot's kinematics and inverse dynamics at all its times in a few
         batched products; a routed scene's clips, guides and springs state by state)."""
-        fc = block.fc
-        if fc is None:
-            fc = np.array([sim.model.constraint_forces(st.q, st.t, st.lam)
-                           for st in block.rows()]).reshape(len(block.t), -1)
-        if self.parts is None or hasattr(self.parts.trajectory, "sample"):
-            self._record(sim, block.q, block.t, fc, block.lam, block.v)
+        block = block.with_forces(sim.model)
+        if self.parts is None or self.parts.kin.fixed:
+            self._record(sim, block.q, block.t, block.fc, block.lam, block.v)
             return
         for k, st in enumerate(block.rows()):  # a live trajectory: one time at a time
-            self._record(sim, st.q, st.t, fc[k], st.lam, st.v)
+            self._record(sim, st.q, st.t, block.fc[k], st.lam, st.v)
 
     def _record(self, sim, q, t, fc, lam, v):
         """Peaks and components of one state (q (n,), t float) or a block (q (T, n), t
