@@ -60,16 +60,15 @@ def held_joints(scene, robot, names):
         raise SceneError(f"{scene.path}: mount.joints names {', '.join(map(repr, stray))}: "
                          "not a robot joint, or one the trajectory drives (joints: "
                          f"{', '.join(robot.joint_names)})")
-    free = [jn for jn in robot.joint_names
-            if jn not in names and _subtree_mass(robot, robot.joints[jn]) == 0.0]
+    free = [jn for jn in _massless_joints(robot) if jn not in names]
     if not free:
         return [], []
     if scene.robot.undriven == "error":
         raise SceneError(f"{scene.path}: the trajectory does not drive joint(s) "
                          f"{', '.join(free)} (it drives {', '.join(names) or 'none'}); give "
                          "their motion, or set robot.undriven = 'hold' to hold them")
-    given = dict(zip(scene.mount.joints, scene.mount.positions or [0.0] * len(scene.mount.joints)))
-    return free, [float(given.get(jn, 0.0)) for jn in free]
+    given = _installed_values(scene)
+    return free, [given.get(jn, 0.0) for jn in free]
 
 
 def holdable_joints(scene, robot):
@@ -77,9 +76,19 @@ def holdable_joints(scene, robot):
     child carries no mass (``held_joints``' rule; none when ``robot.undriven = "error"``)."""
     if scene.robot.undriven == "error":
         return {}
-    given = dict(zip(scene.mount.joints, scene.mount.positions or [0.0] * len(scene.mount.joints)))
-    return {jn: float(given.get(jn, 0.0)) for jn in robot.joint_names
-            if _subtree_mass(robot, robot.joints[jn]) == 0.0}
+    given = _installed_values(scene)
+    return {jn: given.get(jn, 0.0) for jn in _massless_joints(robot)}
+
+
+def _massless_joints(robot):
+    """Joints whose child link, and every link beyond it, carries no mass."""
+    return [jn for jn in robot.joint_names if _subtree_mass(robot, robot.joints[jn]) == 0.0]
+
+
+def _installed_values(scene):
+    """``mount.joints`` -> their installation values, rad or m (0 without ``positions``)."""
+    m = scene.mount
+    return {jn: float(v) for jn, v in zip(m.joints, m.positions or [0.0] * len(m.joints))}
 
 
 def _subtree_mass(robot, link):
