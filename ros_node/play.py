@@ -386,7 +386,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # explicitly: a player started in the background by a shell without job control
     # inherits SIGINT ignored, and Python then installs no handler (kill -INT did nothing)
     previous_term = signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
-    previous_int0 = signal.signal(signal.SIGINT, _raise_keyboard_interrupt)
+    previous_int = signal.signal(signal.SIGINT, _raise_keyboard_interrupt)
     node = None
     try:
         try:
@@ -422,7 +422,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if rclpy.ok():
             rclpy.shutdown()
         signal.signal(signal.SIGTERM, previous_term)
-        signal.signal(signal.SIGINT, previous_int0)
+        signal.signal(signal.SIGINT, previous_int)
     return 0
 
 
